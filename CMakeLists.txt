@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.25)
+project(cairn VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(CAIRN_WERROR "Treat compiler warnings as errors" OFF)
+option(CAIRN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CAIRN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(CAIRN_BUILD_TESTS "Build the test suite" ON)
+option(CAIRN_BUILD_BENCHMARKS "Build the benchmarks in tools/bench" ON)
+
+include(cmake/CairnWarnings.cmake)
+include(cmake/CairnDependencies.cmake)
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(drivers)
+add_subdirectory(estimation)
+add_subdirectory(mapping)
+add_subdirectory(planning)
+add_subdirectory(idl)
+add_subdirectory(tools)
+if(CAIRN_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
