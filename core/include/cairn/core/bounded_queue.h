@@ -1,0 +1,90 @@
+#pragma once
+// Bounded lock-free hand-over queue between two pipeline threads, on atomic_queue (Debian
+// libatomic-queue-dev). Elements are 32-bit handles (pool slot indices), so nothing is copied or
+// allocated on the hot path.
+//
+// Each queue declares what happens when it is full:
+//  - kNeverDrop (IMU, encoders): push() fails and raises the full alarm; the producer keeps the element
+//    and retries (push_blocking) — nothing is lost, the queue is sized for seconds of data.
+//  - kDropOldest (lidar packets): push() evicts the oldest queued element, hands it back to the producer
+//    (to return its slot to the pool) and counts the drop. Fresh data beats stale data for a lidar.
+// The producer evicts by popping, so drop-oldest queues run atomic_queue in its multi-consumer mode;
+// in use there is still exactly one producer thread and one consumer thread.
+//
+// Thread-safety: one producer thread calls push*/note_*; one consumer thread calls pop/complete; any
+// thread may read stats(). Depth is exact up to in-flight races of one element.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <atomic_queue/atomic_queue.h>
+
+#include "cairn/core/time.h"
+#include "cairn/core/wake_signal.h"
+
+namespace cairn {
+
+enum class QueueOverflowPolicy { kNeverDrop, kDropOldest };
+
+const char* to_string(QueueOverflowPolicy policy);
+
+struct QueueStats {
+  std::uint64_t pushed = 0;       // accepted elements
+  std::uint64_t completed = 0;    // elements the consumer finished (see complete())
+  std::uint64_t dropped = 0;      // evicted by drop-oldest
+  std::uint64_t full_events = 0;  // push attempts that found the queue full
+  std::uint32_t depth = 0;        // elements queued now
+  std::uint32_t high_water = 0;   // deepest seen
+  std::uint32_t capacity = 0;
+  bool full_alarm = false;        // a never-drop queue was full since the last clear_alarm()
+};
+
+class BoundedQueue {
+ public:
+  static constexpr std::uint32_t kNil = UINT32_MAX;  // reserved, never a valid handle
+
+  // `depth` >= 1 is the logical capacity. `consumer_signal` (optional, not owned) is notified on push.
+  BoundedQueue(std::string name, std::uint32_t depth, QueueOverflowPolicy policy, WakeSignal* consumer_signal = nullptr);
+
+  enum class PushOutcome { kPushed, kPushedEvictedOldest, kFull };
+
+  // Non-blocking push. On kPushedEvictedOldest, `evicted` receives the handle the producer now owns.
+  PushOutcome push(std::uint32_t handle, std::uint32_t& evicted);
+
+  // Never-drop producer path: retries until accepted or `stop` becomes true (returns false then).
+  bool push_blocking(std::uint32_t handle, const std::atomic<bool>& stop);
+
+  std::optional<std::uint32_t> pop();
+  // Consumer marks a popped element as fully processed (after pushing anything derived from it
+  // downstream). Lockstep replay uses pushed == completed over all queues as "drained".
+  void complete() { completed_.fetch_add(1, std::memory_order_seq_cst); }
+
+  QueueStats stats() const;
+  void clear_alarm() { full_alarm_.store(false, std::memory_order_relaxed); }
+  const std::string& name() const { return name_; }
+  QueueOverflowPolicy policy() const { return policy_; }
+  std::uint32_t depth_limit() const { return depth_limit_; }
+  std::uint64_t pushed_count() const { return pushed_.load(std::memory_order_seq_cst); }
+  std::uint64_t completed_count() const { return completed_.load(std::memory_order_seq_cst); }
+
+ private:
+  using Ring = atomic_queue::AtomicQueueB<std::uint32_t, std::allocator<std::uint32_t>, kNil, true, false, false>;
+
+  std::string name_;
+  QueueOverflowPolicy policy_;
+  std::uint32_t depth_limit_;
+  WakeSignal* consumer_signal_;
+  Ring ring_;
+  alignas(64) std::atomic<std::uint32_t> size_{0};
+  std::atomic<std::uint32_t> high_water_{0};
+  std::atomic<std::uint64_t> pushed_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> full_events_{0};
+  std::atomic<bool> full_alarm_{false};
+  alignas(64) std::atomic<std::uint64_t> completed_{0};
+};
+
+}  // namespace cairn

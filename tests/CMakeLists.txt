@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+# Real recordings live outside the repository (never copied in); tests that need them skip with a
+# message when the folder is absent.
+set(CAIRN_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared real recordings")
+
+# cairn_add_gtest(name SOURCES ... LIBS ... [LABELS ...])
+function(cairn_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    CAIRN_SHARED_DATA_DIR="${CAIRN_SHARED_DATA_DIR}"
+    CAIRN_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CAIRN_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  cairn_target_defaults(${name})
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+foreach(dir core drivers mapping daemon integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(CAIRN_FUZZ)
+  add_subdirectory(fuzz)
+endif()
