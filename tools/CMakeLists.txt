@@ -1,0 +1,5 @@
+add_subdirectory(daemon)
+add_subdirectory(cli)
+if(CAIRN_BUILD_BENCHMARKS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

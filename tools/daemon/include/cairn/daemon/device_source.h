@@ -1,0 +1,69 @@
+#pragma once
+// One thread per device: reads the transport into preallocated packet slots and hands them to the
+// source's consumers (recorder, decoder stage). Live sources open their transport in the constructor
+// (throwing std::runtime_error that names the device on failure); replay replaces all of them with one
+// ReplaySource that feeds the same fan-outs.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cairn/core/packet_pool.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/raw_packet_fanout.h"
+#include "cairn/daemon/raw_stream_table.h"
+#include "cairn/daemon/stage_metrics.h"
+
+namespace cairn::daemon {
+
+// Per-source counters, written by the thread that feeds the source (live or replay), read by the
+// health monitor.
+struct SourceCounters {
+  std::atomic<std::uint64_t> packets{0};
+  std::atomic<std::uint64_t> bytes{0};
+  std::atomic<std::uint64_t> truncated{0};      // larger than a slot / the receive buffer
+  std::atomic<std::uint64_t> receive_errors{0};
+  std::atomic<std::uint64_t> pool_exhausted{0};  // no free slot: packet dropped at the source
+  std::atomic<std::int64_t> last_packet_ns{INT64_MIN};  // host monotonic arrival of the last packet
+};
+
+class DeviceSource {
+ public:
+  DeviceSource(const SourceOptions& options, std::vector<std::uint16_t> stream_ids, RawPacketFanout& fanout,
+               SourceCounters& counters, int realtime_priority);
+  virtual ~DeviceSource();
+
+  void start(const std::atomic<bool>& stop);
+  void join();
+  StageMetrics& metrics() { return metrics_; }
+  bool realtime_refused() const { return realtime_refused_.load(); }
+
+ protected:
+  // Runs on the source thread until `stop`; must beat metrics_ at least every ~50 ms.
+  virtual void run(const std::atomic<bool>& stop) = 0;
+  // Hands a filled slot downstream and updates the counters.
+  void deliver(std::uint32_t handle, std::uint16_t stream_id, Time receive_time, std::size_t size,
+               const std::atomic<bool>& stop);
+
+  const SourceOptions& options_;
+  std::vector<std::uint16_t> stream_ids_;
+  RawPacketFanout& fanout_;
+  SourceCounters& counters_;
+  StageMetrics metrics_;
+
+ private:
+  int realtime_priority_;
+  std::atomic<bool> realtime_refused_{false};
+  std::thread thread_;
+};
+
+// Throws std::runtime_error naming the source and device when the transport cannot be opened, or when
+// this build has no transport of that kind yet.
+std::unique_ptr<DeviceSource> open_device_source(const SourceOptions& options, std::vector<std::uint16_t> stream_ids,
+                                                 RawPacketFanout& fanout, SourceCounters& counters,
+                                                 int realtime_priority);
+
+}  // namespace cairn::daemon

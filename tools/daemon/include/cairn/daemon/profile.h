@@ -1,0 +1,163 @@
+#pragma once
+// A robot profile: everything cairnd needs to know about one robot, loaded from
+// config/profiles/<name>.yaml. Loading is strict (see cairn/core/config_reader.h): an unknown key, a
+// wrong type, a missing required key or an out-of-range value throws ConfigError naming file:line:column
+// and the expected form. Units are in the key names (_m, _s, _deg, _hz, _bytes).
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cairn/core/transform.h"
+
+namespace cairn::daemon {
+
+// What is on the other end of a source; decides the decoder.
+enum class DeviceKind {
+  kVelodyneVlp16,
+  kVelodyneVlp32c,
+  kVelodyneHdl32e,
+  kOuster,
+  kXsensMti,
+  kCanopenTrackEncoders,
+  kTiMmwaveRadar,
+  kV4l2Camera,
+  kGpioIndexPulse,
+  kCarmenLaserLog,  // 2D benchmark logs (replay only)
+};
+
+enum class OverflowPolicy {
+  kNeverDrop,   // producer keeps the element and raises an alarm; queue sized for seconds of data
+  kDropOldest,  // producer evicts the oldest queued element and counts it
+};
+
+struct QueueOptions {
+  std::uint32_t depth = 1024;  // elements; rounded up to a power of two by the queue
+  OverflowPolicy overflow = OverflowPolicy::kDropOldest;
+};
+
+struct UdpStreamOptions {
+  std::string name;        // "data", "position", "imu", ...; becomes the MCAP topic suffix
+  std::uint16_t port = 0;  // local port to bind
+};
+
+struct UdpTransportOptions {
+  std::string bind_address = "0.0.0.0";  // all addresses, as the sensors broadcast
+  std::uint32_t receive_buffer_bytes = 4 * 1024 * 1024;
+  std::uint32_t max_payload_bytes = 65507;
+  std::vector<UdpStreamOptions> streams;
+};
+
+struct SerialTransportOptions {
+  std::string device_path;  // /dev/ttyUSB0, a pty from the simulator, ...
+  std::uint32_t baud_rate = 921600;
+  std::uint32_t read_chunk_bytes = 4096;
+};
+
+struct CanTransportOptions {
+  std::string interface_name;  // can0, vcan0
+  bool fd_frames = false;
+};
+
+struct V4l2TransportOptions {
+  std::string device_path;  // /dev/video0
+  std::uint32_t width = 640;
+  std::uint32_t height = 480;
+  double frame_rate_hz = 15.0;
+  std::string pixel_format = "YUYV";
+};
+
+struct GpioTransportOptions {
+  std::string chip = "gpiochip0";
+  std::uint32_t line = 0;
+  std::string edge = "rising";  // rising | falling | both
+};
+
+enum class TransportKind { kUdp, kSerial, kCan, kV4l2, kGpio, kReplayOnly };
+
+// Actuated tilted mount (Asterix/Telemax style): the lidar sits tilted on a continuously spinning axis.
+struct ActuatedMountOptions {
+  double tilt_deg = 45.0;                 // lidar axis tilt relative to the spin axis
+  double nominal_rate_hz = 0.5;           // actuator turns per second
+  std::string angle_source = "gpio_index_pulse";  // gpio_index_pulse | can_encoder | constant_speed
+  std::string index_source;               // name of the source delivering the index pulse / encoder
+  double sweep_turns = 0.5;               // a sweep is assembled per this many actuator turns (0.5 or 1)
+  Rigid3d T_base_actuator;                // spin axis frame in the robot base frame
+};
+
+struct LidarOptions {
+  double min_range_m = 0.3;
+  double max_range_m = 100.0;
+  std::string sweep_cut = "azimuth";  // azimuth | time
+  double sweep_cut_azimuth_deg = 0.0;
+  double sweep_window_s = 0.1;        // for sweep_cut: time
+};
+
+struct SourceOptions {
+  std::string name;  // unique within the profile, [a-z0-9_]+
+  DeviceKind device = DeviceKind::kVelodyneVlp16;
+  TransportKind transport = TransportKind::kUdp;
+  double expected_rate_hz = 0.0;  // packets (or frames) per second, for liveness; 0 = not monitored
+  bool critical = true;           // a dead critical source stops the systemd watchdog pet
+  QueueOptions queue;
+  UdpTransportOptions udp;
+  SerialTransportOptions serial;
+  CanTransportOptions can;
+  V4l2TransportOptions v4l2;
+  GpioTransportOptions gpio;
+  Rigid3d T_base_sensor;  // mount.translation_m / mount.rotation_rpy_deg
+  std::optional<ActuatedMountOptions> actuated_mount;
+  std::optional<LidarOptions> lidar;  // lidar devices only
+};
+
+struct RecordingOptions {
+  std::string compression = "zstd";  // zstd | lz4 | none
+  std::uint32_t chunk_size_bytes = 4 * 1024 * 1024;
+  double chunk_max_duration_s = 0.5;  // a chunk is closed and written at least this often (SIGKILL bound)
+  std::uint32_t queue_depth = 8192;
+};
+
+struct HealthOptions {
+  double period_s = 0.5;              // monitor tick, also the status/watchdog cadence
+  double liveness_factor = 5.0;       // source dead when silent longer than factor / expected_rate_hz
+  double min_silence_s = 0.5;         // but never declared dead sooner than this
+  double stage_stall_s = 1.0;         // a stage is stalled when its heartbeat is older than this
+};
+
+struct RealtimeOptions {
+  bool enabled = true;
+  int source_priority = 50;  // SCHED_FIFO priority for device threads
+  int stage_priority = 40;   // SCHED_FIFO priority for pipeline stages
+};
+
+struct MappingOptions {
+  double voxel_size_m = 0.05;      // point cloud accumulator voxel filter
+  std::uint32_t max_points = 20000000;
+};
+
+struct RobotProfile {
+  std::filesystem::path source_file;
+  std::string name;         // profile name (the file stem)
+  std::string description;
+  std::string base_frame = "base_link";
+  std::vector<SourceOptions> sources;
+  RecordingOptions recording;
+  HealthOptions health;
+  RealtimeOptions realtime;
+  MappingOptions mapping;
+
+  const SourceOptions* find_source(const std::string& source_name) const;
+};
+
+// Throws cairn::ConfigError on any problem, with file:line:column.
+RobotProfile load_robot_profile(const std::filesystem::path& path);
+
+const char* to_string(DeviceKind kind);
+const char* to_string(TransportKind kind);
+const char* to_string(OverflowPolicy policy);
+
+}  // namespace cairn::daemon

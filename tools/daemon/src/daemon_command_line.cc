@@ -1,0 +1,55 @@
+#include "cairn/daemon/daemon_command_line.h"
+
+#include "cairn/core/logging.h"
+
+namespace cairn::daemon {
+
+void DaemonCommandLine::add_to(CLI::App& app, bool replay_required) {
+  app.add_option("--config", options.config, "Robot profile YAML (config/profiles/<name>.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  auto* replay = app.add_option("--replay", options.replay,
+                                "Replay this MCAP recording through the decoders instead of opening devices")
+                     ->check(CLI::ExistingFile);
+  if (replay_required) replay->required();
+  auto* rate = app.add_option("--rate", options.rate, "Replay speed as a multiple of recorded time (default 1)")
+                   ->check(CLI::PositiveNumber);
+  auto* max_speed_flag = app.add_flag("--max-speed", max_speed, "Replay as fast as possible, with back-pressure (no drops)");
+  rate->excludes(max_speed_flag);
+  app.add_flag("--lockstep", options.lockstep,
+               "Replay deterministically: each packet is processed by every stage before the next one "
+               "(implies --max-speed); two runs give byte-identical artifacts");
+  auto* record = app.add_option("--record", options.record,
+                                "Record every raw device stream into this MCAP file (relative: under --output-dir)");
+  auto* record_dir = app.add_option("--record-dir", options.record_dir,
+                                    "Record into a new time-stamped MCAP file in this folder");
+  record->excludes(record_dir);
+  app.add_option("--output-dir", options.output_dir, "Folder for every artifact: map, summary, recordings (default .)");
+  app.add_option("--duration-s", duration_s, "Stop by itself after this many seconds (live runs)")
+      ->check(CLI::PositiveNumber);
+  app.add_flag("!--no-map", options.write_map, "Do not write map.ply");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")->capture_default_str();
+  app.add_option("--inject-stall", stall,
+                 "Test hook: STAGE:SECONDS makes that thread stop its heartbeat after SECONDS (watchdog tests)")
+      ->group("");
+}
+
+void DaemonCommandLine::finalize() {
+  if (max_speed || options.lockstep) options.rate = 0.0;
+  if (duration_s > 0.0) options.run_duration = Duration::seconds(duration_s);
+  if (!options.replay && (max_speed || options.lockstep)) {
+    throw CLI::ValidationError("--max-speed/--lockstep", "only apply with --replay");
+  }
+  if (!stall.empty()) {
+    const auto colon = stall.rfind(':');
+    if (colon == std::string::npos) throw CLI::ValidationError("--inject-stall", "expected STAGE:SECONDS");
+    options.stall = StallInjection{stall.substr(0, colon), Duration::seconds(std::stod(stall.substr(colon + 1)))};
+  }
+  try {
+    set_log_level(log_level);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--log-level", e.what());
+  }
+}
+
+}  // namespace cairn::daemon
