@@ -22,6 +22,10 @@ include(cmake/CairnDependencies.cmake)
 
 enable_testing()
 
+# Real recordings live outside the repository (never copied in); tests and benchmarks that need them
+# skip with a message when the folder is absent.
+set(CAIRN_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared real recordings")
+
 add_subdirectory(core)
 add_subdirectory(drivers)
 add_subdirectory(estimation)

@@ -12,6 +12,11 @@ if(CAIRN_SANITIZE)
   target_link_options(cairn_compile_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(CAIRN_FUZZ)
+  # Coverage instrumentation for every library; the fuzz executables add the libFuzzer driver.
+  target_compile_options(cairn_compile_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+
 function(cairn_target_defaults target)
   target_link_libraries(${target} PRIVATE cairn_compile_options)
 endfunction()

@@ -2,7 +2,7 @@ include(GoogleTest)
 
 # Real recordings live outside the repository (never copied in); tests that need them skip with a
 # message when the folder is absent.
-set(CAIRN_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared real recordings")
+# (CAIRN_SHARED_DATA_DIR is defined in the top-level CMakeLists.)
 
 # cairn_add_gtest(name SOURCES ... LIBS ... [LABELS ...])
 function(cairn_add_gtest name)

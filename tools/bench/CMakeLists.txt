@@ -1,4 +1,11 @@
-# Google Benchmark programs. Run from the build dir, e.g. tools/bench/cairn_bench_mcap.
-add_executable(cairn_bench_mcap mcap_write_bench.cc)
-target_link_libraries(cairn_bench_mcap PRIVATE cairn_core benchmark::benchmark)
-cairn_target_defaults(cairn_bench_mcap)
+# Google Benchmark programs, one per *_bench.cc: tools/bench/cairn_bench_<name> in the build dir.
+# Results and the commands that produced them are in docs/BENCHMARKS.md.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(source ${bench_sources})
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "_bench$" "" short ${name})
+  add_executable(cairn_bench_${short} ${source})
+  target_link_libraries(cairn_bench_${short} PRIVATE cairn_daemon benchmark::benchmark)
+  target_compile_definitions(cairn_bench_${short} PRIVATE CAIRN_SHARED_DATA_DIR="${CAIRN_SHARED_DATA_DIR}")
+  cairn_target_defaults(cairn_bench_${short})
+endforeach()

@@ -6,13 +6,14 @@
 #include "cairn/core/logging.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"cairn — offline tool of the cairn mapping daemon (replay, import, record-info, simulate)"};
+  CLI::App app{"cairn — offline tool of the cairn mapping daemon (replay, import, record-info, simulate, decode)"};
   app.require_subcommand(1);
   cairn::cli::Action run;
   cairn::cli::add_replay_command(app, run);
   cairn::cli::add_import_command(app, run);
   cairn::cli::add_record_info_command(app, run);
   cairn::cli::add_simulate_command(app, run);
+  cairn::cli::add_decode_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

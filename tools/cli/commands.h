@@ -14,5 +14,6 @@ void add_replay_command(CLI::App& app, Action& run);
 void add_import_command(CLI::App& app, Action& run);
 void add_record_info_command(CLI::App& app, Action& run);
 void add_simulate_command(CLI::App& app, Action& run);
+void add_decode_command(CLI::App& app, Action& run);
 
 }  // namespace cairn::cli
