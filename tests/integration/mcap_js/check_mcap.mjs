@@ -240,8 +240,12 @@ try {
   }
   check(indexedMessageTotal === manifest.messages.length, `chunks hold ${indexedMessageTotal} messages`);
 
-  // Summary offsets for every group cairn writes.
-  for (const [opcode, name] of [[0x03, "schema"], [0x04, "channel"], [0x0b, "statistics"], [0x08, "chunk index"], [0x0d, "metadata index"]]) {
+  // Summary offsets for every non-empty group cairn writes (the spec lets a writer omit empty groups).
+  const groups = [[0x03, "schema", manifest.schemas.length], [0x04, "channel", manifest.channels.length],
+    [0x0b, "statistics", 1], [0x08, "chunk index", manifest.statistics.chunk_count],
+    [0x0d, "metadata index", manifest.metadata.length]];
+  for (const [opcode, name, entries] of groups) {
+    if (entries === 0) continue;
     check(reader.summaryOffsetsByOpcode.has(opcode), `no summary offset for the ${name} group`);
   }
 
