@@ -275,7 +275,7 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
 void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Duration wall, Duration recorded) {
   fmt::print("cairnd {} — profile {}\n", s.value("mode", ""), s.value("profile", ""));
   for (const auto& [name, src] : s["sources"].items()) {
-    fmt::print("  source {:<10} {:<18} {:>8} packets {:>12} bytes  errors {}  truncated {}\n", name,
+    fmt::print("  source {:<10} {:<22} {:>8} packets {:>12} bytes  errors {}  truncated {}\n", name,
                src["device"].get<std::string>(), src["packets"].get<std::uint64_t>(), src["bytes"].get<std::uint64_t>(),
                src["receive_errors"].get<std::uint64_t>(), src["truncated"].get<std::uint64_t>());
   }
@@ -305,8 +305,12 @@ void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Durat
   for (const auto& [name, q] : s["queues"].items()) drops += q["dropped"].get<std::uint64_t>();
   fmt::print("  queues            {} dropped\n", drops);
   for (const ThreadHealth& t : h.threads) {
-    fmt::print("  thread {:<16} {:>8} items  hand-over p50 {:.0f} us p99 {:.0f} us, processing p99 {:.0f} us\n", t.name,
-               t.processed, t.handover_p50_us, t.handover_p99_us, t.processing_p99_us);
+    if (t.measured_latency) {
+      fmt::print("  thread {:<16} {:>8} items  hand-over p50 {:.0f} us p99 {:.0f} us, processing p99 {:.0f} us\n",
+                 t.name, t.processed, t.handover_p50_us, t.handover_p99_us, t.processing_p99_us);
+    } else {
+      fmt::print("  thread {:<16} {:>8} items\n", t.name, t.processed);
+    }
   }
   const double rtf = wall.to_seconds() > 0 ? recorded.to_seconds() / wall.to_seconds() : 0.0;
   fmt::print("  wall time {:.2f} s, recorded time {:.2f} s ({:.1f}x real time), cpu {:.0f}%, rss {:.0f} MB\n",

@@ -59,6 +59,7 @@ HealthSnapshot HealthMonitor::sample(Time now) {
     t.handover_p50_us = us(m->handover_latency.quantile(0.5));
     t.handover_p99_us = us(m->handover_latency.quantile(0.99));
     t.processing_p99_us = us(m->processing_latency.quantile(0.99));
+    t.measured_latency = m->handover_latency.count() > 0;
     h.all_threads_alive = h.all_threads_alive && t.alive;
     h.threads.push_back(t);
   }

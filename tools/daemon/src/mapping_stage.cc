@@ -28,6 +28,7 @@ bool MappingStage::poll_once(StageMetrics& metrics) {
   if (!handle) return false;
   const Time popped = monotonic_now();
   LidarSweep& sweep = sweeps_[*handle];
+  metrics.handover_latency.record(popped - sweep.enqueue_time);
   // Base fixed at the map origin until odometry provides T_map_base (see header).
   const mapping::VoxelInsertCounts counts = accumulator_.insert(sweep.cloud, sweep.T_base_sensor);
   sweeps_count_.fetch_add(1, std::memory_order_relaxed);

@@ -86,6 +86,7 @@ struct VelodyneStage::Impl {
     sweep.T_base_sensor = source.T_base_sensor;
     sweep.sequence = sweeps_count.load(std::memory_order_relaxed);
     sweeps_count.fetch_add(1, std::memory_order_relaxed);
+    sweep.enqueue_time = monotonic_now();
     if (back_pressure || output.policy() == QueueOverflowPolicy::kNeverDrop) {
       if (!output.push_blocking(*handle, stop)) sweeps.release(*handle);
       return;

@@ -42,6 +42,7 @@ struct ThreadHealth {
   double handover_p50_us = 0.0;
   double handover_p99_us = 0.0;
   double processing_p99_us = 0.0;
+  bool measured_latency = false;  // sources have no input queue
 };
 
 struct QueueHealth {

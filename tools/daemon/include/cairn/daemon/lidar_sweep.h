@@ -14,6 +14,7 @@ struct LidarSweep {
   std::uint32_t source_index = 0;
   Rigid3d T_base_sensor;     // static mount at frame_time (actuated mounts: see the drivers issue)
   std::uint64_t sequence = 0;
+  Time enqueue_time;         // host CLOCK_MONOTONIC when handed to mapping (latency)
 };
 
 }  // namespace cairn::daemon
