@@ -21,6 +21,20 @@ function(cairn_add_gtest name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# cairn_add_test_folder(LIB): every *_test.cc in the current folder becomes one GoogleTest executable
+# linked against LIB; files named *_long_test.cc get the label "long" (run with ctest -L long).
+function(cairn_add_test_folder lib)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  foreach(source ${test_sources})
+    get_filename_component(name ${source} NAME_WE)
+    if(name MATCHES "_long_test$")
+      cairn_add_gtest(${name} SOURCES ${source} LIBS ${lib} LABELS long)
+    else()
+      cairn_add_gtest(${name} SOURCES ${source} LIBS ${lib})
+    endif()
+  endforeach()
+endfunction()
+
 foreach(dir core drivers mapping daemon integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})

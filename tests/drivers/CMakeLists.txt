@@ -1,11 +1,2 @@
-# Every *_test.cc here is one GoogleTest executable linked against cairn_drivers; long cases carry the
-# label "long" through the name suffix _long_test.cc.
-file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
-foreach(source ${test_sources})
-  get_filename_component(name ${source} NAME_WE)
-  if(name MATCHES "_long_test$")
-    cairn_add_gtest(${name} SOURCES ${source} LIBS cairn_drivers LABELS long)
-  else()
-    cairn_add_gtest(${name} SOURCES ${source} LIBS cairn_drivers)
-  endif()
-endforeach()
+# Unit tests of cairn_drivers: one GoogleTest executable per *_test.cc (see tests/CMakeLists.txt).
+cairn_add_test_folder(cairn_drivers)
