@@ -1,6 +1,6 @@
 #pragma once
-// Test helpers for the Velodyne tests: reading the nebula ground-truth rosbag2 (through the sqlite3
-// command-line tool; the tests skip when it is absent), PCD reference clouds, and whole files.
+// Test helpers for the Velodyne tests: reading the nebula ground-truth rosbag2 (through
+// cairn::drivers::Rosbag2Reader), PCD reference clouds, and whole files.
 
 #include <cstdint>
 #include <cstdio>
@@ -11,69 +11,39 @@
 #include <string>
 #include <vector>
 
+#include "cairn/drivers/rosbag2/cdr_messages.h"
+#include "cairn/drivers/rosbag2/rosbag2_reader.h"
+
 namespace cairn::drivers::test_support {
 
-inline bool have_sqlite3_cli() { return std::system("sqlite3 -version > /dev/null 2>&1") == 0; }
+// The bag is read with cairn's own rosbag2 reader (libsqlite3), so it no longer needs the sqlite3
+// command-line tool; kept for the callers' skip checks.
+inline bool have_sqlite3_cli() { return true; }
 
 struct BagPacket {
   std::int64_t message_time_ns = 0;
   std::vector<std::byte> bytes;  // 1206
 };
 
-inline int hex_nibble(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return c - 'a' + 10;
-}
-
-inline std::uint32_t le32(const std::vector<std::uint8_t>& b, std::size_t o) {
-  if (o + 4 > b.size()) return 0;
-  return static_cast<std::uint32_t>(b[o]) | (static_cast<std::uint32_t>(b[o + 1]) << 8) |
-         (static_cast<std::uint32_t>(b[o + 2]) << 16) | (static_cast<std::uint32_t>(b[o + 3]) << 24);
-}
-
 // velodyne_msgs/VelodyneScan CDR messages (layout in the folder's SOURCE.md) → raw packets in order.
+// An unreadable bag or a malformed message ends the list early (the callers check the count).
 inline std::vector<BagPacket> read_velodyne_scan_bag(const std::string& db3) {
   std::vector<BagPacket> out;
-  const std::string cmd = "sqlite3 -readonly '" + db3 + "' \"select timestamp, hex(data) from messages order by timestamp\"";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return out;
-  std::string line;
-  char buf[65536];
-  std::vector<std::string> lines;
-  while (std::fgets(buf, sizeof buf, pipe) != nullptr) {
-    line += buf;
-    if (!line.empty() && line.back() == '\n') {
-      line.pop_back();
-      lines.push_back(line);
-      line.clear();
+  auto reader = Rosbag2Reader::open(db3);
+  if (!reader) return out;
+  bool malformed = false;
+  const Result<void> read = (*reader)->for_each([&](const Rosbag2Message& m) {
+    if (malformed || m.topic->type != "velodyne_msgs/msg/VelodyneScan") return;
+    auto scan = parse_velodyne_scan_cdr(m.data);
+    if (!scan) {
+      malformed = true;
+      return;
     }
-  }
-  pclose(pipe);
-  for (const std::string& l : lines) {
-    const std::size_t bar = l.find('|');
-    if (bar == std::string::npos) continue;
-    const std::int64_t ts = std::stoll(l.substr(0, bar));
-    std::vector<std::uint8_t> data;
-    for (std::size_t i = bar + 1; i + 1 < l.size(); i += 2) {
-      data.push_back(static_cast<std::uint8_t>(hex_nibble(l[i]) * 16 + hex_nibble(l[i + 1])));
+    for (const VelodyneScanPacket& p : scan->packets) {
+      out.push_back({m.log_time.ns(), std::vector<std::byte>(p.data.begin(), p.data.end())});
     }
-    std::size_t o = 4 + 8;  // encapsulation + header.stamp
-    const std::uint32_t frame_len = le32(data, o);
-    o += 4 + frame_len;
-    o = (o + 3) & ~std::size_t{3};
-    const std::uint32_t n = le32(data, o);
-    o += 4;
-    for (std::uint32_t i = 0; i < n && o + 8 + 1206 <= data.size(); ++i) {
-      o += 8;  // stamp
-      BagPacket p;
-      p.message_time_ns = ts;
-      p.bytes.resize(1206);
-      std::memcpy(p.bytes.data(), data.data() + o, 1206);
-      out.push_back(std::move(p));
-      o += 1206 + 2;
-    }
-  }
+  });
+  (void)read;
   return out;
 }
 
