@@ -59,6 +59,42 @@ std::array<double, L::kBlocks> azimuth_steps(const std::array<std::uint16_t, L::
   return step;
 }
 
+// cos/sin of the azimuth at every 0.01° (the packet's resolution), refined for the fractional part of an
+// interpolated azimuth by the angle-addition formula with a 4th-order series of the sub-step angle
+// (|error| < 1e-16): the per-point cos/sin calls dominated decode time.
+class AzimuthTrigTable {
+ public:
+  AzimuthTrigTable() {
+    for (int i = 0; i < 36000; ++i) {
+      const double a = i * 0.01 * kDegToRad;
+      cos_[static_cast<std::size_t>(i)] = std::cos(a);
+      sin_[static_cast<std::size_t>(i)] = std::sin(a);
+    }
+  }
+  // `centideg` in [0, 36000).
+  void cos_sin(double centideg, double& c, double& s) const {
+    int i = static_cast<int>(centideg);
+    if (i >= 36000) i = 35999;
+    const double d = (centideg - i) * (0.01 * kDegToRad);
+    const double d2 = d * d;
+    const double cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0));
+    const double sd = d * (1.0 - d2 * (1.0 / 6.0));
+    const double ci = cos_[static_cast<std::size_t>(i)];
+    const double si = sin_[static_cast<std::size_t>(i)];
+    c = ci * cd - si * sd;
+    s = si * cd + ci * sd;
+  }
+
+ private:
+  std::array<double, 36000> cos_{};
+  std::array<double, 36000> sin_{};
+};
+
+const AzimuthTrigTable& azimuth_trig_table() {
+  static const AzimuthTrigTable table;
+  return table;
+}
+
 }  // namespace
 
 std::int64_t velodyne_slot_time_offset_ns(const VelodyneFiringTiming& timing, bool dual_return, std::size_t block,
@@ -92,6 +128,7 @@ VelodynePacketDecoder::VelodynePacketDecoder(VelodyneCalibration calibration, Ve
 Result<VelodynePacketInfo> VelodynePacketDecoder::decode(std::span<const std::byte> packet,
                                                          VelodyneReturnSelection which,
                                                          std::vector<VelodynePoint>& out) const {
+  const AzimuthTrigTable& trig_table = azimuth_trig_table();
   if (packet.size() != L::kDataPacketBytes) {
     return Error{"velodyne data packet: expected 1206 bytes, got " + std::to_string(packet.size())};
   }
@@ -174,15 +211,16 @@ Result<VelodynePacketInfo> VelodynePacketDecoder::decode(std::span<const std::by
       const LaserTrig& trig = trig_[laser];
       const std::int64_t t_in_block = slot_time_in_block_ns_[k];
       double az_c = az[b] + step[group] * static_cast<double>(t_in_block) / block_period - trig.azimuth_offset_centideg;
-      az_c = std::fmod(az_c, 36000.0);
-      if (az_c < 0) az_c += 36000.0;
+      // Within a few turns of [0, 36000): subtracting is exact where fmod is slow.
+      while (az_c >= 36000.0) az_c -= 36000.0;
+      while (az_c < 0.0) az_c += 36000.0;
       if (options_.quantize_azimuth_to_0_01_deg) {
         az_c = std::round(az_c);
         if (az_c >= 36000.0) az_c -= 36000.0;
       }
-      const double alpha = az_c * 0.01 * kDegToRad;
-      const double ca = std::cos(alpha);
-      const double sa = std::sin(alpha);
+      double ca = 0.0;
+      double sa = 0.0;
+      trig_table.cos_sin(az_c, ca, sa);
       const double xy = distance * trig.cos_elevation - corr.vertical_offset_m * trig.sin_elevation;
       const double h = corr.horizontal_offset_m;
       VelodynePoint p;
