@@ -1,0 +1,73 @@
+#pragma once
+// A planar truncated signed distance field (thesis 5.5.2, eq. 5.6) on a regular grid of square cells,
+// stored sparsely in 16 x 16-cell blocks that are allocated on first write. Each cell holds the
+// running weighted mean of the signed distance (metres, positive in front of a surface, i.e. on the
+// sensor side) and its accumulated weight; weight 0 means "never observed".
+//
+// Cell (i, j) covers [i r, (i+1) r) x [j r, (j+1) r) in the map frame, its value lives at its centre.
+// Not thread-safe: one writer, or readers only.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <unordered_map>
+
+#include <Eigen/Core>
+
+namespace cairn::mapping {
+
+struct TsdfCell2d {
+  float sdf_m = 0.0F;
+  float weight = 0.0F;  // 0 = unknown
+};
+
+struct TsdfGrid2dOptions {
+  double resolution_m = 0.05;           // cell edge length
+  double truncation_distance_m = 0.15;  // tau of eq. 5.6; stored distances lie in [-tau, tau]
+};
+
+// Bilinear interpolation result: the distance and its gradient in the map frame (1/1, i.e. m/m).
+struct TsdfSample2d {
+  double sdf_m = 0.0;
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+};
+
+class TsdfGrid2d {
+ public:
+  static constexpr int kBlockEdgeCells = 16;
+
+  // Throws std::invalid_argument unless resolution_m > 0 and truncation_distance_m > 0.
+  explicit TsdfGrid2d(const TsdfGrid2dOptions& options);
+
+  double resolution_m() const { return resolution_m_; }
+  double truncation_distance_m() const { return truncation_distance_m_; }
+
+  Eigen::Vector2i cell_index(const Eigen::Vector2d& point_in_map) const;
+  Eigen::Vector2d cell_center(const Eigen::Vector2i& index) const;
+
+  // Null if the cell was never allocated (its block does not exist); an allocated cell may still be
+  // unknown (weight 0).
+  const TsdfCell2d* find(const Eigen::Vector2i& index) const;
+  // Allocates the block if needed.
+  TsdfCell2d& cell(const Eigen::Vector2i& index);
+
+  // Bilinear interpolation between the four cell centres around the point (the 2D form of the
+  // thesis' trilinear interpolation, eq. 5.12); nullopt unless all four cells are known.
+  std::optional<TsdfSample2d> interpolate(const Eigen::Vector2d& point_in_map) const;
+
+  std::size_t block_count() const { return blocks_.size(); }
+  std::size_t known_cell_count() const;
+
+ private:
+  struct Block {
+    TsdfCell2d cells[kBlockEdgeCells * kBlockEdgeCells];
+  };
+  static std::uint64_t block_key(const Eigen::Vector2i& block);
+
+  double resolution_m_;
+  double truncation_distance_m_;
+  std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
+};
+
+}  // namespace cairn::mapping

@@ -1,0 +1,88 @@
+#include "cairn/mapping/tsdf2d/tsdf_grid_2d.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace cairn::mapping {
+namespace {
+
+int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+}  // namespace
+
+TsdfGrid2d::TsdfGrid2d(const TsdfGrid2dOptions& options)
+    : resolution_m_(options.resolution_m), truncation_distance_m_(options.truncation_distance_m) {
+  if (!(resolution_m_ > 0.0) || !std::isfinite(resolution_m_)) {
+    throw std::invalid_argument("TsdfGrid2d: resolution_m must be > 0");
+  }
+  if (!(truncation_distance_m_ > 0.0) || !std::isfinite(truncation_distance_m_)) {
+    throw std::invalid_argument("TsdfGrid2d: truncation_distance_m must be > 0");
+  }
+}
+
+Eigen::Vector2i TsdfGrid2d::cell_index(const Eigen::Vector2d& p) const {
+  return {static_cast<int>(std::floor(p.x() / resolution_m_)), static_cast<int>(std::floor(p.y() / resolution_m_))};
+}
+
+Eigen::Vector2d TsdfGrid2d::cell_center(const Eigen::Vector2i& index) const {
+  return {(index.x() + 0.5) * resolution_m_, (index.y() + 0.5) * resolution_m_};
+}
+
+std::uint64_t TsdfGrid2d::block_key(const Eigen::Vector2i& block) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(block.x())) << 32U) |
+         static_cast<std::uint64_t>(static_cast<std::uint32_t>(block.y()));
+}
+
+const TsdfCell2d* TsdfGrid2d::find(const Eigen::Vector2i& index) const {
+  const Eigen::Vector2i block(floor_div(index.x(), kBlockEdgeCells), floor_div(index.y(), kBlockEdgeCells));
+  const auto it = blocks_.find(block_key(block));
+  if (it == blocks_.end()) return nullptr;
+  const int lx = index.x() - block.x() * kBlockEdgeCells;
+  const int ly = index.y() - block.y() * kBlockEdgeCells;
+  return &it->second->cells[ly * kBlockEdgeCells + lx];
+}
+
+TsdfCell2d& TsdfGrid2d::cell(const Eigen::Vector2i& index) {
+  const Eigen::Vector2i block(floor_div(index.x(), kBlockEdgeCells), floor_div(index.y(), kBlockEdgeCells));
+  std::unique_ptr<Block>& slot = blocks_[block_key(block)];
+  if (!slot) slot = std::make_unique<Block>();
+  const int lx = index.x() - block.x() * kBlockEdgeCells;
+  const int ly = index.y() - block.y() * kBlockEdgeCells;
+  return slot->cells[ly * kBlockEdgeCells + lx];
+}
+
+std::optional<TsdfSample2d> TsdfGrid2d::interpolate(const Eigen::Vector2d& p) const {
+  // Continuous index relative to cell centres.
+  const double qx = p.x() / resolution_m_ - 0.5;
+  const double qy = p.y() / resolution_m_ - 0.5;
+  const double fx0 = std::floor(qx);
+  const double fy0 = std::floor(qy);
+  const Eigen::Vector2i base(static_cast<int>(fx0), static_cast<int>(fy0));
+  const double fx = qx - fx0;
+  const double fy = qy - fy0;
+  double v[2][2];
+  for (int dy = 0; dy < 2; ++dy) {
+    for (int dx = 0; dx < 2; ++dx) {
+      const TsdfCell2d* c = find(base + Eigen::Vector2i(dx, dy));
+      if (c == nullptr || !(c->weight > 0.0F)) return std::nullopt;
+      v[dy][dx] = c->sdf_m;
+    }
+  }
+  TsdfSample2d s;
+  const double bottom = v[0][0] + fx * (v[0][1] - v[0][0]);
+  const double top = v[1][0] + fx * (v[1][1] - v[1][0]);
+  s.sdf_m = bottom + fy * (top - bottom);
+  s.gradient.x() = ((1.0 - fy) * (v[0][1] - v[0][0]) + fy * (v[1][1] - v[1][0])) / resolution_m_;
+  s.gradient.y() = (top - bottom) / resolution_m_;
+  return s;
+}
+
+std::size_t TsdfGrid2d::known_cell_count() const {
+  std::size_t n = 0;
+  for (const auto& [key, block] : blocks_) {
+    for (const TsdfCell2d& c : block->cells) n += c.weight > 0.0F ? 1 : 0;
+  }
+  return n;
+}
+
+}  // namespace cairn::mapping
