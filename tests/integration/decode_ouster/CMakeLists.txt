@@ -1,0 +1,9 @@
+# `cairn decode --sensor ouster` run as a process: --ouster-digest against ouster-sdk's digest files,
+# --csv against the library decode.
+add_executable(decode_ouster_cli_test decode_ouster_cli_test.cc)
+target_link_libraries(decode_ouster_cli_test PRIVATE cairn_drivers GTest::gtest GTest::gtest_main)
+target_compile_definitions(decode_ouster_cli_test PRIVATE
+  CAIRN_SHARED_DATA_DIR="${CAIRN_SHARED_DATA_DIR}" CAIRN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CAIRN_BINARY_DIR="${CMAKE_BINARY_DIR}")
+cairn_target_defaults(decode_ouster_cli_test)
+add_dependencies(decode_ouster_cli_test cairn)
+gtest_discover_tests(decode_ouster_cli_test DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "integration" TIMEOUT 120)
