@@ -48,7 +48,8 @@ CanSocket::CanSocket(CanSocketOptions options)
   fd_.reset(::socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC | SOCK_NONBLOCK, CAN_RAW));
   if (!fd_.valid()) {
     throw std::runtime_error(detail::errno_message(
-        context + ": cannot open a SocketCAN socket (kernel modules can/can_raw loaded?)", errno));
+        "SocketCAN not available: " + context + ": socket(PF_CAN, SOCK_RAW, CAN_RAW) failed (kernel without "
+        "AF_CAN, or modules can/can_raw not loaded?)", errno));
   }
   const auto set_option = [&](int level, int name, const void* value, socklen_t size, const char* what) {
     if (::setsockopt(fd_.get(), level, name, value, size) != 0) {
