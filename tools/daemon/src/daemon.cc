@@ -166,7 +166,7 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     auto thread = std::make_unique<StageThread>("decode." + s.name, rt.enabled ? rt.stage_priority : 0);
     BoundedQueue& q = p.make_queue(s.name + "->decode", s.queue.depth, to_queue_policy(s.queue.overflow),
                                    &thread->wake_signal());
-    auto stage = std::make_unique<VelodyneStage>(s, static_cast<std::uint32_t>(i), *p.streams, q, *p.pools[i],
+    auto stage = std::make_unique<VelodyneStage>(s, static_cast<std::uint32_t>(i), q, *p.pools[i],
                                                  *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources);
     p.velodyne_stages.push_back(stage.get());
     thread->set_stage(std::move(stage));

@@ -50,10 +50,7 @@ bool RawRecordingWriter::write(std::uint16_t stream_id, Time receive_time, std::
 }
 
 std::optional<std::uint16_t> RawRecordingWriter::stream_for_udp_port(std::uint16_t port) const {
-  for (const RawStream& s : streams_.streams()) {
-    if (s.kind == StreamKind::kUdp && s.udp_port == port) return s.id;
-  }
-  return std::nullopt;
+  return streams_.find_by_udp_port(port);
 }
 
 }  // namespace cairn::daemon

@@ -64,6 +64,13 @@ std::optional<std::uint16_t> RawStreamTable::find_by_topic(const std::string& to
   return std::nullopt;
 }
 
+std::optional<std::uint16_t> RawStreamTable::find_by_udp_port(std::uint16_t port) const {
+  for (const RawStream& r : streams_) {
+    if (r.kind == StreamKind::kUdp && r.udp_port == port) return r.id;
+  }
+  return std::nullopt;
+}
+
 std::vector<std::uint16_t> RawStreamTable::streams_of(std::size_t source_index) const {
   std::vector<std::uint16_t> ids;
   for (const RawStream& r : streams_) {

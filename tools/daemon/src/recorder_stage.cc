@@ -30,7 +30,6 @@ bool RecorderStage::poll_once(StageMetrics& metrics) {
     input.queue->complete();
     metrics.processed.fetch_add(1, std::memory_order_relaxed);
     metrics.processing_latency.record(monotonic_now() - popped);
-    chunks_.store(writer_->mcap().stats().chunks, std::memory_order_relaxed);
     return true;
   }
   return false;

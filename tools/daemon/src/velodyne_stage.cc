@@ -156,8 +156,8 @@ struct VelodyneStage::Impl {
   std::map<std::string, std::uint64_t> errors_by_reason;
 };
 
-VelodyneStage::VelodyneStage(const SourceOptions& source, std::uint32_t source_index, const RawStreamTable& /*streams*/,
-                             BoundedQueue& input, PacketPool& pool, ObjectPool<LidarSweep>& sweeps,
+VelodyneStage::VelodyneStage(const SourceOptions& source, std::uint32_t source_index, BoundedQueue& input,
+                             PacketPool& pool, ObjectPool<LidarSweep>& sweeps,
                              BoundedQueue& output, bool back_pressure, const std::atomic<bool>& stop)
     : impl_(std::make_unique<Impl>(source, source_index, input, pool, sweeps, output, back_pressure, stop)) {}
 
@@ -175,10 +175,6 @@ bool VelodyneStage::poll_once(StageMetrics& metrics) {
   metrics.processed.fetch_add(1, std::memory_order_relaxed);
   metrics.processing_latency.record(monotonic_now() - popped);
   return true;
-}
-
-void VelodyneStage::finish() {
-  // The partial last rotation is not a sweep: it would map a wedge of the room twice as sparse.
 }
 
 LidarStageStats VelodyneStage::stats() const {

@@ -35,6 +35,8 @@ class RawStreamTable {
   const std::vector<RawStream>& streams() const { return streams_; }
   const RawStream& operator[](std::uint16_t id) const { return streams_[id]; }
   std::optional<std::uint16_t> find_by_topic(const std::string& topic) const;
+  // The UDP stream bound to `port`, if any.
+  std::optional<std::uint16_t> find_by_udp_port(std::uint16_t port) const;
   // Streams of one source, in profile order.
   std::vector<std::uint16_t> streams_of(std::size_t source_index) const;
 

@@ -15,7 +15,6 @@
 #include "cairn/core/packet_pool.h"
 #include "cairn/daemon/lidar_sweep.h"
 #include "cairn/daemon/profile.h"
-#include "cairn/daemon/raw_stream_table.h"
 #include "cairn/daemon/stage.h"
 
 namespace cairn::daemon {
@@ -35,13 +34,12 @@ struct LidarStageStats {
 
 class VelodyneStage : public Stage {
  public:
-  VelodyneStage(const SourceOptions& source, std::uint32_t source_index, const RawStreamTable& streams,
-                BoundedQueue& input, PacketPool& pool, ObjectPool<LidarSweep>& sweeps, BoundedQueue& output,
+  VelodyneStage(const SourceOptions& source, std::uint32_t source_index, BoundedQueue& input, PacketPool& pool,
+                ObjectPool<LidarSweep>& sweeps, BoundedQueue& output,
                 bool back_pressure, const std::atomic<bool>& stop);
   ~VelodyneStage() override;
 
   bool poll_once(StageMetrics& metrics) override;
-  void finish() override;
 
   LidarStageStats stats() const;  // any thread
 
