@@ -73,10 +73,15 @@ TEST(BoundedQueue, DropOldestKeepsOrderAndAccountsEveryElementUnderConcurrency) 
   constexpr std::uint32_t kCount = 200000;
   BoundedQueue q("lidar", 32, QueueOverflowPolicy::kDropOldest);
   std::atomic<std::uint64_t> evicted_count{0};
+  std::vector<std::uint8_t> seen(kCount, 0);  // producer marks evicted handles, consumer popped ones
+  std::vector<std::uint32_t> evicted_handles;
   std::thread producer([&] {
     std::uint32_t evicted = BoundedQueue::kNil;
     for (std::uint32_t i = 0; i < kCount; ++i) {
-      if (q.push(i, evicted) == BoundedQueue::PushOutcome::kPushedEvictedOldest) evicted_count.fetch_add(1);
+      if (q.push(i, evicted) == BoundedQueue::PushOutcome::kPushedEvictedOldest) {
+        evicted_count.fetch_add(1);
+        evicted_handles.push_back(evicted);
+      }
     }
   });
   std::uint64_t received = 0;
@@ -86,7 +91,9 @@ TEST(BoundedQueue, DropOldestKeepsOrderAndAccountsEveryElementUnderConcurrency) 
     if (auto h = q.pop()) {
       ordered = ordered && static_cast<std::int64_t>(*h) > last;
       last = *h;
+      ++seen[*h];
       ++received;
+      q.complete();
       return true;
     }
     return false;
@@ -98,6 +105,12 @@ TEST(BoundedQueue, DropOldestKeepsOrderAndAccountsEveryElementUnderConcurrency) 
   EXPECT_TRUE(ordered);
   EXPECT_EQ(received + evicted_count.load(), kCount);
   EXPECT_EQ(q.stats().dropped, evicted_count.load());
+  for (std::uint32_t h : evicted_handles) ++seen[h];
+  std::size_t exactly_once = 0;
+  for (std::uint8_t n : seen) exactly_once += n == 1 ? 1 : 0;
+  EXPECT_EQ(exactly_once, kCount);  // every handle popped or evicted, none twice
+  // Lockstep drain condition: evictions count as completed.
+  EXPECT_EQ(q.completed_count(), q.pushed_count());
 }
 
 TEST(PacketPool, SlotReturnsToPoolAfterLastConsumerReleases) {

@@ -1,17 +1,18 @@
 #pragma once
-// Bounded lock-free hand-over queue between two pipeline threads, on atomic_queue (Debian
-// libatomic-queue-dev). Elements are 32-bit handles (pool slot indices), so nothing is copied or
-// allocated on the hot path.
+// Bounded lock-free hand-over queue between two pipeline threads: a single-producer single-consumer
+// ring of 32-bit handles (pool slot indices), so nothing is copied or allocated on the hot path.
 //
 // Each queue declares what happens when it is full:
 //  - kNeverDrop (IMU, encoders): push() fails and raises the full alarm; the producer keeps the element
 //    and retries (push_blocking) — nothing is lost, the queue is sized for seconds of data.
 //  - kDropOldest (lidar packets): push() evicts the oldest queued element, hands it back to the producer
 //    (to return its slot to the pool) and counts the drop. Fresh data beats stale data for a lidar.
-// The producer evicts by popping, so drop-oldest queues run atomic_queue in its multi-consumer mode;
-// in use there is still exactly one producer thread and one consumer thread.
+// The producer evicts by taking the oldest element itself, so in drop-oldest queues both threads
+// advance the read index (by compare-and-swap); never-drop queues advance it with a plain store.
+// Every counter has a single writer and lives on its writer's cache line, so a hand-over costs no
+// locked instruction on the producer side (the wake signal aside) and one CAS at most on the consumer.
 //
-// Thread-safety: one producer thread calls push*/note_*; one consumer thread calls pop/complete; any
+// Thread-safety: one producer thread calls push*; one consumer thread calls pop/complete; any
 // thread may read stats(). Depth is exact up to in-flight races of one element.
 
 #include <atomic>
@@ -19,8 +20,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-
-#include <atomic_queue/atomic_queue.h>
 
 #include "cairn/core/time.h"
 #include "cairn/core/wake_signal.h"
@@ -60,31 +59,41 @@ class BoundedQueue {
   std::optional<std::uint32_t> pop();
   // Consumer marks a popped element as fully processed (after pushing anything derived from it
   // downstream). Lockstep replay uses pushed == completed over all queues as "drained".
-  void complete() { completed_.fetch_add(1, std::memory_order_seq_cst); }
+  // Release order: whatever the consumer pushed downstream before is visible to a thread that sees
+  // this completion (see completed_count()).
+  void complete() { completed_.store(completed_.load(std::memory_order_relaxed) + 1, std::memory_order_release); }
 
   QueueStats stats() const;
   void clear_alarm() { full_alarm_.store(false, std::memory_order_relaxed); }
   const std::string& name() const { return name_; }
   QueueOverflowPolicy policy() const { return policy_; }
   std::uint32_t depth_limit() const { return depth_limit_; }
-  std::uint64_t pushed_count() const { return pushed_.load(std::memory_order_seq_cst); }
-  std::uint64_t completed_count() const { return completed_.load(std::memory_order_seq_cst); }
+  // Acquire loads. Lockstep drain reads every queue's completed_count() before any pushed_count():
+  // a completion seen implies the downstream pushes made before it are seen too.
+  std::uint64_t pushed_count() const { return pushed_.load(std::memory_order_acquire); }
+  std::uint64_t completed_count() const {
+    return completed_.load(std::memory_order_acquire) + dropped_.load(std::memory_order_acquire);
+  }
 
  private:
-  using Ring = atomic_queue::AtomicQueueB<std::uint32_t, std::allocator<std::uint32_t>, kNil, true, false, false>;
+  bool take_oldest(std::uint32_t& handle);  // CAS on the read index (drop-oldest eviction and pop)
 
   std::string name_;
   QueueOverflowPolicy policy_;
   std::uint32_t depth_limit_;
+  std::uint64_t mask_;
   WakeSignal* consumer_signal_;
-  Ring ring_;
-  alignas(64) std::atomic<std::uint32_t> size_{0};
-  std::atomic<std::uint32_t> high_water_{0};
+  std::unique_ptr<std::atomic<std::uint32_t>[]> slots_;  // atomic: an evicting producer may race a reader
+  // Producer's line: write index and producer-only counters.
+  alignas(64) std::atomic<std::uint64_t> tail_{0};
   std::atomic<std::uint64_t> pushed_{0};
-  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> dropped_{0};  // evicted elements, counted as completed
   std::atomic<std::uint64_t> full_events_{0};
+  std::atomic<std::uint32_t> high_water_{0};
   std::atomic<bool> full_alarm_{false};
-  alignas(64) std::atomic<std::uint64_t> completed_{0};
+  // Consumer's line: read index (also advanced by an evicting producer) and completions.
+  alignas(64) std::atomic<std::uint64_t> head_{0};
+  std::atomic<std::uint64_t> completed_{0};
 };
 
 }  // namespace cairn
