@@ -1,0 +1,85 @@
+#pragma once
+// A volumetric truncated signed distance field (thesis 5.5.2, eq. 5.6) on a regular grid of cubic
+// voxels, stored sparsely in 8 x 8 x 8-voxel blocks allocated on first write, so the map grows without
+// bounds. Each voxel holds the running weighted mean of the signed distance (metres, positive in front
+// of a surface, i.e. on the sensor side) and its accumulated weight; weight 0 means "never observed".
+//
+// Voxel (i, j, k) covers [i r, (i+1) r) x [j r, (j+1) r) x [k r, (k+1) r); its value lives at its
+// centre. Block coordinates must fit in 21 signed bits (+-1M blocks, i.e. +-400 km at 5 cm voxels).
+// Not thread-safe: one writer, or any number of readers while nobody writes.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <unordered_map>
+
+#include <Eigen/Core>
+
+namespace cairn::mapping {
+
+struct TsdfVoxel {
+  float sdf_m = 0.0F;
+  float weight = 0.0F;  // 0 = unknown
+};
+
+struct TsdfGrid3dOptions {
+  double resolution_m = 0.1;           // voxel edge length
+  double truncation_distance_m = 0.3;  // tau of eq. 5.6; stored distances lie in [-tau, tau]
+};
+
+// Trilinear interpolation result: the distance and its gradient in the map frame (m/m).
+struct TsdfSample3d {
+  double sdf_m = 0.0;
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+};
+
+class TsdfGrid3d {
+ public:
+  static constexpr int kBlockEdgeVoxels = 8;
+  static constexpr int kBlockVoxels = kBlockEdgeVoxels * kBlockEdgeVoxels * kBlockEdgeVoxels;
+
+  struct Block {
+    TsdfVoxel voxels[kBlockVoxels];
+  };
+
+  // Throws std::invalid_argument unless resolution_m > 0 and truncation_distance_m > 0.
+  explicit TsdfGrid3d(const TsdfGrid3dOptions& options);
+
+  double resolution_m() const { return resolution_m_; }
+  double truncation_distance_m() const { return truncation_distance_m_; }
+
+  Eigen::Vector3i voxel_index(const Eigen::Vector3d& point_in_map) const;
+  Eigen::Vector3d voxel_center(const Eigen::Vector3i& index) const;
+
+  // Null if the voxel's block was never allocated; an allocated voxel may still be unknown (weight 0).
+  const TsdfVoxel* find(const Eigen::Vector3i& index) const;
+  // Allocates the block if needed.
+  TsdfVoxel& voxel(const Eigen::Vector3i& index);
+
+  // Trilinear interpolation between the eight voxel centres around the point; nullopt unless all
+  // eight are known (the validity rule of thesis 5.5.3).
+  std::optional<TsdfSample3d> interpolate(const Eigen::Vector3d& point_in_map) const;
+
+  std::size_t block_count() const { return blocks_.size(); }
+  std::size_t known_voxel_count() const;
+  std::size_t memory_bytes() const;  // blocks plus hash-table nodes, approximately
+
+  // Every allocated block with its block coordinate (for export and submap merging).
+  template <typename Visitor>
+  void for_each_block(Visitor&& visit) const {
+    for (const auto& [key, block] : blocks_) visit(block_coordinate(key), *block);
+  }
+  static Eigen::Vector3i block_of(const Eigen::Vector3i& voxel_index);
+  static int local_offset(const Eigen::Vector3i& voxel_index, const Eigen::Vector3i& block);
+
+ private:
+  static std::uint64_t block_key(const Eigen::Vector3i& block);
+  static Eigen::Vector3i block_coordinate(std::uint64_t key);
+
+  double resolution_m_;
+  double truncation_distance_m_;
+  std::unordered_map<std::uint64_t, std::unique_ptr<Block>> blocks_;
+};
+
+}  // namespace cairn::mapping

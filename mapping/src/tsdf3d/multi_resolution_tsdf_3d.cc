@@ -1,0 +1,54 @@
+#include "cairn/mapping/tsdf3d/multi_resolution_tsdf_3d.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace cairn::mapping {
+
+MultiResolutionTsdf3d::MultiResolutionTsdf3d(const MultiResolutionTsdf3dOptions& options) {
+  if (options.levels < 1 || !(options.finest_resolution_m > 0.0) || !(options.relative_truncation > 0.0) ||
+      (options.levels > 1 && !(options.level_scale > 1.0))) {
+    throw std::invalid_argument(
+        "MultiResolutionTsdf3d: need levels >= 1, finest_resolution_m > 0, relative_truncation > 0 and "
+        "level_scale > 1 when levels > 1");
+  }
+  double resolution = options.finest_resolution_m;
+  levels_.reserve(static_cast<std::size_t>(options.levels));
+  for (int i = 0; i < options.levels; ++i) {
+    levels_.emplace_back(TsdfGrid3dOptions{resolution, options.relative_truncation * resolution});
+    resolution *= options.level_scale;
+  }
+}
+
+TsdfInsertionStats MultiResolutionTsdf3d::insert(const TsdfRangeInserter3d& inserter, std::span<const Eigen::Vector3d> ends,
+                                                 std::span<const Eigen::Vector3d> origins,
+                                                 std::span<const Eigen::Vector3d> normals) {
+  TsdfInsertionStats total;
+  for (TsdfGrid3d& grid : levels_) {
+    const TsdfInsertionStats s = inserter.insert(ends, origins, normals, grid);
+    total.beams = s.beams;
+    total.euclidean_beams = s.euclidean_beams;
+    total.voxel_updates += s.voxel_updates;
+  }
+  return total;
+}
+
+std::optional<MultiResolutionSample3d> MultiResolutionTsdf3d::interpolate(const Eigen::Vector3d& p) const {
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    const auto s = levels_[i].interpolate(p);
+    if (!s) continue;
+    // Saturated (all corners at the truncation value, e.g. carved free space): no gradient here, so a
+    // coarser level with the point inside its band is more useful. The coarsest answers regardless.
+    const bool saturated = std::abs(s->sdf_m) >= 0.999 * levels_[i].truncation_distance_m();
+    if (!saturated || i + 1 == levels_.size()) return MultiResolutionSample3d{*s, static_cast<int>(i)};
+  }
+  return std::nullopt;
+}
+
+std::size_t MultiResolutionTsdf3d::memory_bytes() const {
+  std::size_t n = 0;
+  for (const TsdfGrid3d& grid : levels_) n += grid.memory_bytes();
+  return n;
+}
+
+}  // namespace cairn::mapping
