@@ -1,6 +1,4 @@
-#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -10,63 +8,14 @@
 #include "cairn/mapping/tsdf3d/multi_resolution_tsdf_3d.h"
 #include "cairn/mapping/tsdf3d/tsdf_range_inserter_3d.h"
 #include "cairn/mapping/tsdf3d/tsdf_scan_matcher_3d.h"
+#include "../support/box_room.h"
 
 namespace cairn::mapping {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Box {
-  Eigen::Vector3d min;
-  Eigen::Vector3d max;
-};
-
-// Slab test: [t_enter, t_exit] of the ray inside the box (t_enter > t_exit: miss).
-std::pair<double, double> slab(const Box& b, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  double t0 = -std::numeric_limits<double>::infinity();
-  double t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    const double inv = 1.0 / d[a];
-    double ta = (b.min[a] - o[a]) * inv;
-    double tb = (b.max[a] - o[a]) * inv;
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  return {t0, t1};
-}
-
-// A 8 m x 6 m x 3 m room with a pillar, a low crate and a table-high block: constrains all six DOF.
-struct Room {
-  Box interior{{-4.0, -3.0, 0.0}, {4.0, 3.0, 3.0}};
-  std::vector<Box> obstacles{{{1.0, 0.5, 0.0}, {1.6, 1.1, 3.0}},
-                             {{-2.5, -2.0, 0.0}, {-1.5, -1.2, 0.8}},
-                             {{-1.0, 1.8, 0.0}, {0.4, 3.0, 1.1}}};
-
-  double cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
-    double t = slab(interior, o, d).second;
-    for (const Box& b : obstacles) {
-      const auto [enter, exit] = slab(b, o, d);
-      if (enter <= exit && enter > 0.0) t = std::min(t, enter);
-    }
-    return t;
-  }
-
-  // A 32-ring scanner (+-25 deg) at T_world_sensor; points in the sensor frame.
-  std::vector<Eigen::Vector3d> scan(const Rigid3d& T_world_sensor, double azimuth_step_deg) const {
-    std::vector<Eigen::Vector3d> points;
-    for (int ring = 0; ring < 32; ++ring) {
-      const double el = (-25.0 + 50.0 * ring / 31.0) * kDeg;
-      for (double az = 0.0; az < 360.0; az += azimuth_step_deg) {
-        const Eigen::Vector3d d_sensor(std::cos(el) * std::cos(az * kDeg), std::cos(el) * std::sin(az * kDeg), std::sin(el));
-        const Eigen::Vector3d d_world = T_world_sensor.rotation() * d_sensor;
-        const double t = cast(T_world_sensor.translation(), d_world);
-        if (t > 0.3 && t < 30.0) points.push_back(d_sensor * t);
-      }
-    }
-    return points;
-  }
-};
+using Room = cairn::testing::BoxRoom;
 
 MultiResolutionTsdf3d build_map(const Room& room, int levels) {
   MultiResolutionTsdf3dOptions options;

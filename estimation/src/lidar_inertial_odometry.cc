@@ -1,0 +1,364 @@
+#include "cairn/estimation/lidar_inertial_odometry.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_set>
+
+#include <ceres/ceres.h>
+
+#include "cairn/estimation/so3.h"
+#include "cairn/mapping/tsdf3d/tsdf_differentiable_sample.h"
+
+namespace cairn::estimation {
+namespace {
+
+Pose3<double> to_pose(const Rigid3d& T) { return {T.translation(), T.rotation().normalized()}; }
+Rigid3d to_rigid(const Pose3<double>& p) { return {p.translation, p.rotation.normalized()}; }
+
+// Parameter storage of one control point: translation (3), quaternion x y z w (Eigen's layout).
+struct PoseParameters {
+  double translation[3];
+  double rotation[4];
+
+  static PoseParameters from(const Pose3<double>& p) {
+    PoseParameters out{};
+    for (int i = 0; i < 3; ++i) out.translation[i] = p.translation[i];
+    out.rotation[0] = p.rotation.x();
+    out.rotation[1] = p.rotation.y();
+    out.rotation[2] = p.rotation.z();
+    out.rotation[3] = p.rotation.w();
+    return out;
+  }
+  Pose3<double> pose() const {
+    return {Eigen::Vector3d(translation[0], translation[1], translation[2]),
+            Eigen::Quaterniond(rotation[3], rotation[0], rotation[1], rotation[2]).normalized()};
+  }
+};
+
+template <typename T>
+Pose3<T> pose_from(const T* translation, const T* rotation) {
+  Pose3<T> p;
+  p.translation = Eigen::Matrix<T, 3, 1>(translation[0], translation[1], translation[2]);
+  p.rotation = Eigen::Quaternion<T>(rotation[3], rotation[0], rotation[1], rotation[2]);
+  return p;
+}
+
+// The TSDF value of a point placed at its own time between control points a and b, in the submap.
+struct ContinuousPointCost {
+  const mapping::MultiResolutionTsdf3d& map;
+  Eigen::Vector3d point_in_base;
+  double alpha;
+  Eigen::Quaterniond q_submap_local;
+  Eigen::Vector3d t_submap_local;
+
+  template <typename T>
+  bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, T* residual) const {
+    const Pose3<T> pose = interpolate(T(alpha), pose_from(ta, qa), pose_from(tb, qb));
+    const Eigen::Matrix<T, 3, 1> local = pose * point_in_base.cast<T>();
+    const Eigen::Matrix<T, 3, 1> in_submap = q_submap_local.cast<T>() * local + t_submap_local.cast<T>();
+    if (!mapping::sample_tsdf(map, in_submap, residual[0])) residual[0] = T(0.0);
+    return true;
+  }
+};
+
+// The TSDF value of a de-skewed point moved rigidly by one pose (discrete ablation).
+struct RigidPointCost {
+  const mapping::MultiResolutionTsdf3d& map;
+  Eigen::Vector3d point_in_end_frame;
+  Eigen::Quaterniond q_submap_local;
+  Eigen::Vector3d t_submap_local;
+
+  template <typename T>
+  bool operator()(const T* t, const T* q, T* residual) const {
+    const Eigen::Matrix<T, 3, 1> local = pose_from(t, q) * point_in_end_frame.cast<T>();
+    const Eigen::Matrix<T, 3, 1> in_submap = q_submap_local.cast<T>() * local + t_submap_local.cast<T>();
+    if (!mapping::sample_tsdf(map, in_submap, residual[0])) residual[0] = T(0.0);
+    return true;
+  }
+};
+
+// Eq. 5.12's odometry term: r = [p, Log R] of T_b^-1 T_a dT, weighted.
+struct RelativePoseCost {
+  Eigen::Vector3d delta_translation;
+  Eigen::Quaterniond delta_rotation;
+  double translation_weight;
+  double rotation_weight;
+
+  template <typename T>
+  bool operator()(const T* ta, const T* qa, const T* tb, const T* qb, T* residual) const {
+    const Pose3<T> a = pose_from(ta, qa);
+    const Pose3<T> b = pose_from(tb, qb);
+    const Eigen::Quaternion<T> qb_inv = b.rotation.conjugate();
+    const Eigen::Quaternion<T> q_ba = qb_inv * a.rotation;
+    const Eigen::Matrix<T, 3, 1> t_ba = qb_inv * (a.translation - b.translation);
+    const Eigen::Quaternion<T> q_error = q_ba * delta_rotation.cast<T>();
+    const Eigen::Matrix<T, 3, 1> t_error = q_ba * delta_translation.cast<T>() + t_ba;
+    const Eigen::Matrix<T, 3, 1> r_error = so3::log_quaternion(q_error);
+    for (int i = 0; i < 3; ++i) {
+      residual[i] = T(translation_weight) * t_error[i];
+      residual[3 + i] = T(rotation_weight) * r_error[i];
+    }
+    return true;
+  }
+};
+
+std::uint64_t voxel_key(const Eigen::Vector3f& p, double voxel_m) {
+  const auto axis = [&](float v) {
+    return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / voxel_m)) & 0x1FFFFF);
+  };
+  return (axis(p.x()) << 42U) | (axis(p.y()) << 21U) | axis(p.z());
+}
+
+// Indices of the points kept by a first-come voxel filter and the range gate.
+std::vector<std::size_t> filter_points(std::span<const Eigen::Vector3f> points, const Eigen::Vector3d& origin,
+                                       double min_range_m, double voxel_m) {
+  std::vector<std::size_t> kept;
+  kept.reserve(points.size());
+  std::unordered_set<std::uint64_t> occupied;
+  if (voxel_m > 0.0) occupied.reserve(points.size());
+  const Eigen::Vector3f o = origin.cast<float>();
+  const float min_range_sq = static_cast<float>(min_range_m * min_range_m);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    if (!p.allFinite() || (p - o).squaredNorm() < min_range_sq) continue;
+    if (voxel_m > 0.0 && !occupied.insert(voxel_key(p, voxel_m)).second) continue;
+    kept.push_back(i);
+  }
+  return kept;
+}
+
+}  // namespace
+
+LidarInertialOdometry::LidarInertialOdometry(const LidarInertialOdometryOptions& options, OdometryPoseFunction odometry)
+    : options_(options), odometry_(std::move(odometry)) {
+  if (options.control_points_per_sweep < 1 || !(options.odometry_translation_weight >= 0.0) ||
+      !(options.odometry_rotation_weight >= 0.0) || !(options.huber_scale_m >= 0.0) || options.max_iterations < 1 ||
+      !(options.registration_voxel_m >= 0.0) || options.max_registration_points == 0 ||
+      !(options.insertion_voxel_m >= 0.0) || !(options.min_range_m >= 0.0) || !(options.min_valid_fraction >= 0.0) ||
+      options.num_threads < 1) {
+    throw std::invalid_argument(
+        "LidarInertialOdometry: control_points_per_sweep, max_iterations, max_registration_points and "
+        "num_threads must be >= 1; weights, voxel sizes, ranges and fractions >= 0");
+  }
+  submaps_ = std::make_unique<mapping::ActiveSubmaps3d>(options.submaps);
+}
+
+LidarInertialOdometry::~LidarInertialOdometry() = default;
+
+std::optional<Rigid3d> LidarInertialOdometry::pose_at(Time time) const {
+  const auto p = trajectory_.pose_at(time);
+  if (!p) return std::nullopt;
+  return to_rigid(*p);
+}
+
+std::vector<std::shared_ptr<const mapping::Submap3d>> LidarInertialOdometry::take_finished_submaps() {
+  return std::exchange(finished_, {});
+}
+
+Rigid3d LidarInertialOdometry::predict(Time time) const {
+  if (trajectory_.empty()) {
+    if (odometry_) {
+      if (const auto T = odometry_(time)) return *T;
+    }
+    return Rigid3d::identity();
+  }
+  const auto& points = trajectory_.control_points();
+  const Rigid3d last = to_rigid(points.back().pose);
+  if (odometry_) {
+    const auto at_last = odometry_(points.back().time);
+    const auto at_time = odometry_(time);
+    if (at_last && at_time) return last * (at_last->inverse() * *at_time);
+  }
+  if (points.size() < 2) return last;
+  // Constant velocity from the last segment.
+  const Rigid3d previous = to_rigid(points[points.size() - 2].pose);
+  const double dt = static_cast<double>((points.back().time - points[points.size() - 2].time).ns());
+  const double scale = static_cast<double>((time - points.back().time).ns()) / dt;
+  const Rigid3d step = previous.inverse() * last;
+  const Eigen::Vector3d rotation_vector = so3::log_quaternion(step.rotation());
+  return last * Rigid3d(scale * step.translation(), so3::exp_quaternion(Eigen::Vector3d(scale * rotation_vector)));
+}
+
+Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInput& sweep) {
+  if (sweep.points_in_base.empty()) return Error{"lidar odometry: empty sweep"};
+  if (sweep.time_offsets_ns.size() != sweep.points_in_base.size()) {
+    return Error{"lidar odometry: one time offset per point needed"};
+  }
+  if (!sweep.normals_in_base.empty() && sweep.normals_in_base.size() != sweep.points_in_base.size()) {
+    return Error{"lidar odometry: normals must be empty or one per point"};
+  }
+  if (!(sweep.end_time > sweep.start_time)) return Error{"lidar odometry: sweep end_time must be after start_time"};
+  if (!trajectory_.empty() && sweep.end_time <= trajectory_.end_time()) {
+    return Error{"lidar odometry: sweep ends before the previous one ended"};
+  }
+  const auto started = std::chrono::steady_clock::now();
+  // A point's time, clamped into the sweep (a caller's end_time may precede the last point slightly).
+  const auto point_time = [&](std::size_t i) {
+    return std::min(sweep.start_time + Duration::nanoseconds(sweep.time_offsets_ns[i]), sweep.end_time);
+  };
+  LidarOdometryResult result;
+  result.time = sweep.end_time;
+
+  // Control points: the fixed first one (previous sweep's last), then the free ones, predicted.
+  if (trajectory_.empty()) (void)trajectory_.add(sweep.start_time, to_pose(predict(sweep.start_time)));
+  const std::size_t fixed_index = trajectory_.size() - 1;
+  const Time t0 = trajectory_.end_time();
+  const int free_count = options_.continuous_time ? options_.control_points_per_sweep : 4;
+  std::vector<std::pair<Time, Rigid3d>> predicted;
+  for (int k = 1; k <= free_count; ++k) {
+    const Time t = k == free_count ? sweep.end_time
+                                   : t0 + Duration::nanoseconds((sweep.end_time - t0).ns() * k / free_count);
+    predicted.emplace_back(t, predict(t));
+  }
+  for (const auto& [t, T] : predicted) (void)trajectory_.add(t, to_pose(T));
+
+  const auto matching = submaps_->matching_submap();
+  if (matching) {
+    const Rigid3d T_submap_local = matching->T_local_submap().inverse();
+    const mapping::MultiResolutionTsdf3d& map = matching->map();
+    std::vector<std::size_t> selected =
+        filter_points(sweep.points_in_base, sweep.sensor_origin_in_base, options_.min_range_m, options_.registration_voxel_m);
+    if (selected.size() > options_.max_registration_points) {
+      std::vector<std::size_t> thinned;
+      const double stride = static_cast<double>(selected.size()) / static_cast<double>(options_.max_registration_points);
+      for (std::size_t k = 0; k < options_.max_registration_points; ++k) {
+        thinned.push_back(selected[static_cast<std::size_t>(static_cast<double>(k) * stride)]);
+      }
+      selected = std::move(thinned);
+    }
+    // Only points after the fixed control point move with the free ones.
+    std::vector<std::size_t> usable;
+    for (std::size_t i : selected) {
+      if (point_time(i) >= t0) usable.push_back(i);
+    }
+    result.registration_points = usable.size();
+    for (std::size_t i : usable) {
+      const auto pose = trajectory_.pose_at(point_time(i));
+      if (pose && map.interpolate(T_submap_local * (to_rigid(*pose) * Eigen::Vector3d(sweep.points_in_base[i].cast<double>())))) {
+        ++result.valid_points;
+      }
+    }
+    const bool enough = result.valid_points > 0 && static_cast<double>(result.valid_points) >=
+                                                       options_.min_valid_fraction * static_cast<double>(usable.size());
+    if (enough) {
+      auto& control = trajectory_.mutable_control_points();
+      ceres::Problem::Options problem_options;
+      problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+      problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+      problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+      ceres::Problem problem(problem_options);
+      ceres::EigenQuaternionManifold quaternion_manifold;
+      auto loss = [&]() -> ceres::LossFunction* {
+        return options_.huber_scale_m > 0.0 ? new ceres::HuberLoss(options_.huber_scale_m) : nullptr;
+      };
+      const Eigen::Quaterniond q_sl = T_submap_local.rotation();
+      const Eigen::Vector3d t_sl = T_submap_local.translation();
+      std::vector<PoseParameters> parameters;
+      if (options_.continuous_time) {
+        parameters.reserve(control.size() - fixed_index);
+        for (std::size_t j = fixed_index; j < control.size(); ++j) parameters.push_back(PoseParameters::from(control[j].pose));
+        for (std::size_t i : usable) {
+          const Time t = point_time(i);
+          std::size_t segment = trajectory_.segment_index(t).value_or(control.size() - 2);
+          if (segment + 1 >= control.size()) segment = control.size() - 2;
+          const double alpha = static_cast<double>((t - control[segment].time).ns()) /
+                               static_cast<double>((control[segment + 1].time - control[segment].time).ns());
+          PoseParameters& a = parameters[segment - fixed_index];
+          PoseParameters& b = parameters[segment + 1 - fixed_index];
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ContinuousPointCost, 1, 3, 4, 3, 4>(
+                                       new ContinuousPointCost{map, sweep.points_in_base[i].cast<double>(), alpha, q_sl, t_sl}),
+                                   loss(), a.translation, a.rotation, b.translation, b.rotation);
+        }
+        for (std::size_t j = 0; j + 1 < parameters.size(); ++j) {
+          // Predicted relative motion = odometry's (or the constant-velocity model's).
+          const Rigid3d delta = to_rigid(control[fixed_index + j].pose).inverse() * to_rigid(control[fixed_index + j + 1].pose);
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 3, 4, 3, 4>(new RelativePoseCost{
+                                       delta.translation(), delta.rotation(), options_.odometry_translation_weight,
+                                       options_.odometry_rotation_weight}),
+                                   nullptr, parameters[j].translation, parameters[j].rotation, parameters[j + 1].translation,
+                                   parameters[j + 1].rotation);
+        }
+        for (PoseParameters& p : parameters) {
+          if (problem.HasParameterBlock(p.rotation)) problem.SetManifold(p.rotation, &quaternion_manifold);
+        }
+        problem.SetParameterBlockConstant(parameters[0].translation);
+        problem.SetParameterBlockConstant(parameters[0].rotation);
+      } else {
+        // Discrete: de-skew with the prediction into the end frame, then one rigid pose.
+        const Rigid3d predicted_end = to_rigid(control.back().pose);
+        const Rigid3d end_inverse = predicted_end.inverse();
+        parameters.push_back(PoseParameters::from(control[fixed_index].pose));
+        parameters.push_back(PoseParameters::from(control.back().pose));
+        for (std::size_t i : usable) {
+          const auto pose = trajectory_.pose_at(point_time(i));
+          if (!pose) continue;
+          const Rigid3d at = to_rigid(*pose);
+          const Eigen::Vector3d deskewed = end_inverse * (at * Eigen::Vector3d(sweep.points_in_base[i].cast<double>()));
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigidPointCost, 1, 3, 4>(
+                                       new RigidPointCost{map, deskewed, q_sl, t_sl}),
+                                   loss(), parameters[1].translation, parameters[1].rotation);
+        }
+        const Rigid3d delta = to_rigid(control[fixed_index].pose).inverse() * predicted_end;
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 3, 4, 3, 4>(new RelativePoseCost{
+                                     delta.translation(), delta.rotation(), options_.odometry_translation_weight,
+                                     options_.odometry_rotation_weight}),
+                                 nullptr, parameters[0].translation, parameters[0].rotation, parameters[1].translation,
+                                 parameters[1].rotation);
+        problem.SetManifold(parameters[1].rotation, &quaternion_manifold);
+        problem.SetParameterBlockConstant(parameters[0].translation);
+        problem.SetParameterBlockConstant(parameters[0].rotation);
+      }
+      ceres::Solver::Options solver_options;
+      solver_options.linear_solver_type = ceres::DENSE_QR;
+      solver_options.max_num_iterations = options_.max_iterations;
+      solver_options.num_threads = options_.num_threads;
+      solver_options.logging_type = ceres::SILENT;
+      solver_options.minimizer_progress_to_stdout = false;
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver_options, &problem, &summary);
+      result.iterations = static_cast<int>(summary.iterations.size());
+      result.initial_cost = summary.initial_cost;
+      result.final_cost = summary.final_cost;
+      result.registered = summary.IsSolutionUsable();
+      if (result.registered) {
+        if (options_.continuous_time) {
+          for (std::size_t j = 1; j < parameters.size(); ++j) control[fixed_index + j].pose = parameters[j].pose();
+        } else {
+          // Every predicted control point of this sweep moves with the end pose's correction.
+          const Rigid3d correction = to_rigid(parameters[1].pose()) * to_rigid(control.back().pose).inverse();
+          for (std::size_t j = fixed_index + 1; j < control.size(); ++j) {
+            control[j].pose = to_pose(correction * to_rigid(control[j].pose));
+          }
+        }
+      }
+    }
+  }
+
+  // Insert the motion-compensated sweep.
+  const std::vector<std::size_t> inserted =
+      filter_points(sweep.points_in_base, sweep.sensor_origin_in_base, options_.min_range_m, options_.insertion_voxel_m);
+  ends_.clear();
+  origins_.clear();
+  normals_.clear();
+  for (std::size_t i : inserted) {
+    const auto pose = trajectory_.pose_at(std::max(point_time(i), trajectory_.start_time()));
+    if (!pose) continue;
+    const Rigid3d T = to_rigid(*pose);
+    ends_.push_back(T * Eigen::Vector3d(sweep.points_in_base[i].cast<double>()));
+    origins_.push_back(T * sweep.sensor_origin_in_base);
+    if (!sweep.normals_in_base.empty()) normals_.push_back(T.rotation() * sweep.normals_in_base[i]);
+  }
+  result.inserted_points = ends_.size();
+  const Rigid3d T_end = to_rigid(trajectory_.control_points().back().pose);
+  const mapping::InsertionResult3d insertion = submaps_->insert(ends_, origins_, normals_, T_end);
+  result.submaps_finished = insertion.finished.size();
+  for (const auto& f : insertion.finished) finished_.push_back(f);
+  result.T_local_base = T_end;
+  // Keep only what the next sweep needs (its fixed first control point and this sweep).
+  trajectory_.trim_before(sweep.start_time);
+  result.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+}  // namespace cairn::estimation

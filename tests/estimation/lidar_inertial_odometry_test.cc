@@ -1,0 +1,178 @@
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "cairn/estimation/lidar_inertial_odometry.h"
+#include "../support/box_room.h"
+
+namespace cairn::estimation {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr std::int64_t kSweepNs = 200'000'000;  // a 5 Hz scanner turn
+
+// An aggressive ride through the room: forward and sideways drift, 10 deg pitch and 5 deg roll
+// oscillations at about 1 Hz (ramp edges), turning on the spot.
+Rigid3d truth_at(Time t) {
+  const double s = t.to_seconds();
+  return Rigid3d::from_translation_rpy({-1.0 + 0.4 * s, 0.2 * std::sin(s), 1.0 + 0.05 * std::sin(3.0 * s)},
+                                       5.0 * kDeg * std::sin(2.0 * std::numbers::pi * 0.8 * s),
+                                       10.0 * kDeg * std::sin(2.0 * std::numbers::pi * 1.0 * s), 0.3 * s);
+}
+
+// Odometry with a 5 % scale error and a 2 deg/s heading drift, as slipping tracks give.
+Rigid3d odometry_at(Time t) {
+  const Rigid3d truth = truth_at(t);
+  const Rigid3d start = truth_at(Time::from_ns(0));
+  const Rigid3d motion = start.inverse() * truth;
+  const Rigid3d drifted(1.05 * motion.translation(),
+                        Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * kDeg * t.to_seconds(), Eigen::Vector3d::UnitZ())) *
+                            motion.rotation());
+  return start * drifted;
+}
+
+struct Sweep {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::int64_t> offsets;
+};
+
+// One scanner turn; every column of beams fires at its own time from the pose at that time.
+Sweep make_sweep(const cairn::testing::BoxRoom& room, Time start) {
+  Sweep sweep;
+  for (double az = 0.0; az < 360.0; az += 1.0) {
+    const std::int64_t offset = static_cast<std::int64_t>(az / 360.0 * kSweepNs);
+    const Rigid3d pose = truth_at(start + Duration::nanoseconds(offset));
+    for (int ring = 0; ring < 32; ++ring) {
+      const Eigen::Vector3d d = cairn::testing::BoxRoom::beam(ring, az);
+      const double range = room.cast(pose.translation(), pose.rotation() * d);
+      if (!(range > 0.3 && range < 30.0)) continue;
+      sweep.points.push_back((d * range).cast<float>());
+      sweep.offsets.push_back(offset);
+    }
+  }
+  return sweep;
+}
+
+// Errors of the motion from the end of the first sweep (which defines the map frame: its pose comes
+// from the odometry alone) to the end of each later one.
+struct RunResult {
+  double final_translation_error_m = 0.0;
+  double final_rotation_error_deg = 0.0;
+  double max_translation_error_m = 0.0;
+  int registered = 0;
+  double median_sweep_time_s = 0.0;
+};
+
+struct MotionError {
+  double translation_m;
+  double rotation_deg;
+};
+
+MotionError motion_error(const Rigid3d& estimate_first, const Rigid3d& estimate, const Rigid3d& truth_first,
+                         const Rigid3d& truth) {
+  const Rigid3d e = (truth_first.inverse() * truth).inverse() * (estimate_first.inverse() * estimate);
+  return {e.translation().norm(), Eigen::AngleAxisd(e.rotation()).angle() / kDeg};
+}
+
+Time sweep_end(int k) { return Time::from_ns((k + 1) * kSweepNs - 1); }
+
+RunResult run(const LidarInertialOdometryOptions& options, int sweeps) {
+  const cairn::testing::BoxRoom room;
+  LidarInertialOdometry odometry(options, [](Time t) { return std::optional<Rigid3d>(odometry_at(t)); });
+  RunResult r;
+  Rigid3d first;
+  std::vector<double> times;
+  for (int k = 0; k < sweeps; ++k) {
+    const Time start = Time::from_ns(k * kSweepNs);
+    const Sweep sweep = make_sweep(room, start);
+    LidarSweepInput input;
+    input.start_time = start;
+    input.end_time = sweep_end(k);
+    input.points_in_base = sweep.points;
+    input.time_offsets_ns = sweep.offsets;
+    const auto result = odometry.add_sweep(input);
+    EXPECT_TRUE(result.ok()) << result.error().message;
+    if (!result.ok()) return r;
+    times.push_back(result->solve_time_s);
+    if (k == 0) {
+      first = result->T_local_base;
+      continue;
+    }
+    r.registered += result->registered ? 1 : 0;
+    const MotionError e = motion_error(first, result->T_local_base, truth_at(sweep_end(0)), truth_at(input.end_time));
+    r.max_translation_error_m = std::max(r.max_translation_error_m, e.translation_m);
+    r.final_translation_error_m = e.translation_m;
+    r.final_rotation_error_deg = e.rotation_deg;
+  }
+  std::sort(times.begin(), times.end());
+  r.median_sweep_time_s = times[times.size() / 2];
+  return r;
+}
+
+LidarInertialOdometryOptions test_options() {
+  LidarInertialOdometryOptions options;
+  options.submaps.map.finest_resolution_m = 0.1;
+  options.submaps.map.levels = 2;
+  options.submaps.insertions_per_submap = 20;
+  options.control_points_per_sweep = 2;
+  return options;
+}
+
+TEST(LidarInertialOdometry, ContinuousTimeRegistrationCorrectsDriftingOdometryOnAPitchingRide) {
+  constexpr int kSweeps = 10;  // 2 s
+  const RunResult lio = run(test_options(), kSweeps);
+  const MotionError odometry = motion_error(odometry_at(sweep_end(0)), odometry_at(sweep_end(kSweeps - 1)),
+                                            truth_at(sweep_end(0)), truth_at(sweep_end(kSweeps - 1)));
+  EXPECT_EQ(lio.registered, kSweeps - 1);  // every sweep after the first
+  EXPECT_LT(lio.max_translation_error_m, 0.02);
+  EXPECT_LT(lio.final_rotation_error_deg, 0.5);
+  // The drift is real: the odometry alone is off by several times more.
+  EXPECT_GT(odometry.translation_m, 0.03);
+  EXPECT_GT(odometry.rotation_deg, 3.0);
+  EXPECT_LT(lio.final_translation_error_m, 0.3 * odometry.translation_m);
+  EXPECT_LT(lio.final_rotation_error_deg, 0.3 * odometry.rotation_deg);
+  RecordProperty("median_sweep_time_s", std::to_string(lio.median_sweep_time_s));
+}
+
+// The discrete baseline (one pose per sweep, de-skewed by the odometry's prediction) on the same data.
+// Here the odometry's rotation is exact apart from its heading drift, so de-skewing is nearly perfect
+// and both variants should do equally well; the comparison that matters is on the simulator courses.
+TEST(LidarInertialOdometry, DiscreteAblationRegistersOnTheSameData) {
+  constexpr int kSweeps = 6;
+  LidarInertialOdometryOptions discrete = test_options();
+  discrete.continuous_time = false;
+  const RunResult d = run(discrete, kSweeps);
+  EXPECT_EQ(d.registered, kSweeps - 1);
+  EXPECT_LT(d.max_translation_error_m, 0.03);
+  EXPECT_LT(d.final_rotation_error_deg, 0.5);
+}
+
+TEST(LidarInertialOdometry, RejectsMalformedSweeps) {
+  LidarInertialOdometry odometry(test_options());
+  const std::vector<Eigen::Vector3f> points{{1.0F, 0.0F, 0.0F}, {0.0F, 2.0F, 0.0F}};
+  const std::vector<std::int64_t> one_offset{0};
+  LidarSweepInput input;
+  input.start_time = Time::from_ns(0);
+  input.end_time = Time::from_ns(100);
+  EXPECT_FALSE(odometry.add_sweep(input).ok());  // empty
+  input.points_in_base = points;
+  input.time_offsets_ns = one_offset;
+  EXPECT_FALSE(odometry.add_sweep(input).ok());  // one offset for two points
+  const std::vector<std::int64_t> offsets{0, 50};
+  input.time_offsets_ns = offsets;
+  input.end_time = input.start_time;
+  EXPECT_FALSE(odometry.add_sweep(input).ok());  // no duration
+  input.end_time = Time::from_ns(100);
+  EXPECT_TRUE(odometry.add_sweep(input).ok());
+  EXPECT_FALSE(odometry.add_sweep(input).ok());  // does not end after the previous sweep
+  LidarInertialOdometryOptions bad = test_options();
+  bad.control_points_per_sweep = 0;
+  EXPECT_THROW(LidarInertialOdometry{bad}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cairn::estimation
