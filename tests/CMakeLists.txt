@@ -35,7 +35,7 @@ function(cairn_add_test_folder lib)
   endforeach()
 endfunction()
 
-foreach(dir core drivers mapping daemon integration)
+foreach(dir core drivers mapping estimation daemon integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
