@@ -1,6 +1,8 @@
-# The simulator (tools/sim): a VLP-16 sending UDP to this host, an Xsens MTi on a pseudo-terminal and
-# CANopen track encoders on the virtual CAN bus vcan0. Keys and units: config/README.md.
-description: "Simulator: VLP-16 over UDP, Xsens MTi on a pty, CANopen tracks on vcan0"
+# The simulator (tools/sim, cairn-sim): a VLP-16 tilted 45 degrees on a spinning actuator sending UDP to
+# this host, an Xsens MTi on a pseudo-terminal, CANopen track encoders on the virtual CAN bus vcan0 and
+# a TI mmWave radar on a second pty. The actuator turns at a constant speed (the simulator has no GPIO
+# index pulse yet). Keys and units: config/README.md; scenarios: tools/sim/scenarios/.
+description: "Simulator: tilted spinning VLP-16 over UDP, Xsens MTi on a pty, CANopen tracks, mmWave radar"
 base_frame: base_link
 
 sources:
@@ -12,8 +14,16 @@ sources:
         - {name: position, port: 8308}
     expected_rate_hz: 754
     queue: {depth: 4096}
-    mount:
+    mount:                         # the sensor in base_link at actuator angle 0
       translation_m: [0.10, 0.0, 0.60]
+      rotation_rpy_deg: [0.0, 45.0, 0.0]
+    actuated_mount:
+      tilt_deg: 45
+      nominal_rate_hz: 0.5
+      angle_source: constant_speed
+      sweep_turns: 0.5
+      actuator:
+        translation_m: [0.10, 0.0, 0.50]
     lidar:
       min_range_m: 0.3
       max_range_m: 100.0
@@ -31,6 +41,15 @@ sources:
     can: {interface: vcan0}
     expected_rate_hz: 200
     queue: {depth: 4096}
+
+  - name: radar
+    device: ti_mmwave_radar
+    serial: {device_path: /tmp/cairn-sim/radar, baud_rate: 921600}
+    expected_rate_hz: 10
+    critical: false
+    queue: {depth: 64}
+    mount:
+      translation_m: [0.35, 0.0, 0.30]
 
 realtime:
   enabled: false                   # the simulator runs without CAP_SYS_NICE

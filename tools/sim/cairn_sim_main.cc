@@ -1,0 +1,82 @@
+// cairn-sim: runs a simulator scenario and records the raw device bytes (the MCAP layout cairnd
+// records) plus the ground-truth base pose (TUM).
+//   cairn-sim tools/sim/scenarios/NAME.yaml [--seed N] [--duration S] (--record OUT.mcap | --live)
+//             --ground-truth GT.tum [--world-mesh WORLD.obj] [--profile PROFILE.yaml]
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "cairn/sim/scenario.h"
+#include "cairn/sim/simulation.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"cairn-sim: disaster-course simulator emitting real device byte streams"};
+  std::filesystem::path scenario_file;
+  std::uint64_t seed = 1;
+  std::optional<double> duration_s;
+  std::filesystem::path record;
+  bool live = false;
+  std::filesystem::path ground_truth;
+  double ground_truth_rate_hz = 200.0;
+  std::filesystem::path world_mesh;
+  std::optional<std::filesystem::path> profile;
+  app.add_option("scenario", scenario_file, "Scenario YAML (tools/sim/scenarios/NAME.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--seed", seed, "Random seed; the same seed gives bit-identical output")->capture_default_str();
+  app.add_option("--duration", duration_s, "Simulated seconds (default: the scenario's duration_s)")
+      ->check(CLI::Range(0.01, 1e5));
+  auto* rec = app.add_option("--record", record, "Write the raw recording (MCAP) here, faster than real time");
+  auto* liv = app.add_flag("--live", live, "Send to cairnd live over loopback UDP and a pty at real time");
+  rec->excludes(liv);
+  app.add_option("--ground-truth", ground_truth, "Write the base_link ground truth (TUM) here")->required();
+  app.add_option("--ground-truth-rate", ground_truth_rate_hz, "Ground-truth rate, Hz")
+      ->check(CLI::Range(100.0, 1000.0))
+      ->capture_default_str();
+  app.add_option("--world-mesh", world_mesh, "Also write the world as an OBJ mesh (for map accuracy)");
+  app.add_option("--profile", profile, "Robot profile overriding the scenario's")->check(CLI::ExistingFile);
+  CLI11_PARSE(app, argc, argv);
+  if (record.empty() && !live) {
+    fmt::print(stderr, "cairn-sim: give --record OUT.mcap or --live\n");
+    return 2;
+  }
+  if (live) {
+    fmt::print(stderr, "cairn-sim: --live is not implemented yet; use --record\n");
+    return 2;
+  }
+  try {
+    const cairn::sim::Scenario scenario = cairn::sim::load_scenario(scenario_file);
+    cairn::sim::SimulationOptions options;
+    options.seed = seed;
+    options.duration_s = duration_s;
+    options.profile = profile;
+    const auto wall_start = std::chrono::steady_clock::now();
+    cairn::sim::Simulation sim(scenario, options);
+    const cairn::sim::RunStats stats = sim.record(record);
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    sim.trajectory().write_tum(ground_truth, ground_truth_rate_hz, sim.start_time().to_seconds());
+    if (!world_mesh.empty()) scenario.world->write_obj(world_mesh);
+    fmt::print("cairn-sim: {} ({} triangles) for {:.2f} s with seed {} -> {} ({} messages, {:.1f} MB), "
+               "ground truth {} ({:.1f} m driven); {:.2f} s wall, {:.1f}x real time\n",
+               scenario.name, scenario.world->triangle_count(), sim.duration_s(), seed, record.string(),
+               stats.messages, static_cast<double>(stats.bytes) / 1e6, ground_truth.string(),
+               sim.trajectory().distance_m(), wall_s, sim.duration_s() / wall_s);
+    for (const auto& s : sim.streams().streams()) {
+      if (stats.messages_per_stream[s.id] > 0) {
+        fmt::print("  {:<20} {:>8} messages  {:8.1f} /s\n", s.topic, stats.messages_per_stream[s.id],
+                   static_cast<double>(stats.messages_per_stream[s.id]) / sim.duration_s());
+      }
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "cairn-sim: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

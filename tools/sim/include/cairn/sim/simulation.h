@@ -1,0 +1,69 @@
+#pragma once
+// One simulator run: a scenario, the robot profile that names its devices (config/profiles/sim.yaml
+// unless overridden), the precomputed trajectory and one DeviceSimulator per enabled sensor. run()
+// merges the devices' messages in receive-time order (ties: device order) and hands each to the
+// callback; record() writes them with RawRecordingWriter, i.e. the same MCAP layout cairnd records.
+// A run is a pure function of (scenario, profile, seed, duration): same inputs → identical bytes.
+// Construction throws (config/start-up path) when a sensor's source is missing from the profile or
+// has the wrong device kind.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/raw_stream_table.h"
+#include "cairn/sim/device_simulator.h"
+#include "cairn/sim/scenario.h"
+#include "cairn/sim/trajectory.h"
+
+namespace cairn::sim {
+
+struct SimulationOptions {
+  std::uint64_t seed = 1;
+  std::optional<double> duration_s;                 // default: the scenario's
+  std::optional<std::filesystem::path> profile;     // default: the scenario's
+};
+
+struct RunStats {
+  std::uint64_t messages = 0;
+  std::uint64_t bytes = 0;
+  std::vector<std::uint64_t> messages_per_stream;   // indexed by stream id
+};
+
+class Simulation {
+ public:
+  Simulation(const Scenario& scenario, const SimulationOptions& options);
+  ~Simulation();
+
+  const daemon::RobotProfile& profile() const { return profile_; }
+  const daemon::RawStreamTable& streams() const { return *streams_; }
+  const Trajectory& trajectory() const { return *trajectory_; }
+  const Scenario& scenario() const { return scenario_; }
+  Time start_time() const { return start_; }
+  double duration_s() const { return duration_s_; }
+  std::vector<std::string> device_names() const;
+
+  // Runs every device to the end (once per Simulation object).
+  RunStats run(const EmitFn& emit);
+  // run() into a raw recording at `path`.
+  RunStats record(const std::filesystem::path& path);
+
+ private:
+  const daemon::SourceOptions& source(const std::string& name, daemon::DeviceKind kind) const;
+  std::uint16_t stream_of(const std::string& source_name, const std::string& stream_name) const;
+
+  const Scenario& scenario_;
+  daemon::RobotProfile profile_;
+  std::unique_ptr<daemon::RawStreamTable> streams_;
+  std::unique_ptr<Trajectory> trajectory_;
+  std::vector<std::unique_ptr<DeviceSimulator>> devices_;
+  Time start_;
+  double duration_s_ = 0.0;
+  bool ran_ = false;
+};
+
+}  // namespace cairn::sim

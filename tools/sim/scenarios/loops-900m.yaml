@@ -1,0 +1,291 @@
+# Mixed indoor/outdoor loops (thesis 7.1.3): a 40 m x 25 m building with interior walls and two doors,
+# an outdoor yard on gently undulating ground, a scrapyard with containers and scrap, and a forest trail;
+# the robot drives three different loops from the same start inside the building (about 900 m).
+description: "Three indoor/outdoor loops, about 900 m: building, scrapyard, forest trail"
+profile: ../../../config/profiles/sim.yaml
+duration_s: 800
+materials:
+  - {name: concrete, reflectivity: 0.25}
+  - {name: wood, reflectivity: 0.55}
+  - {name: drywall, reflectivity: 0.7}
+  - {name: metal, reflectivity: 0.15}
+  - {name: gravel, reflectivity: 0.2}
+  - {name: foliage, reflectivity: 0.35}
+
+world:
+  boxes:
+    - {center_m: [20, 12.5, -0.05], size_m: [40.2, 25.2, 0.1], material: concrete}
+    - {center_m: [20, 25, 2], size_m: [40.1, 0.1, 4], rotation_rpy_deg: [0, 0, 0], material: concrete}
+    - {center_m: [0, 12.5, 2], size_m: [25.1, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: concrete}
+    - {center_m: [40, 2.25, 2], size_m: [4.6, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: concrete}
+    - {center_m: [40, 16.25, 2], size_m: [17.6, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: concrete}
+    - {center_m: [1.75, 0, 2], size_m: [3.6, 0.1, 4], rotation_rpy_deg: [0, 0, 0], material: concrete}
+    - {center_m: [23.25, 0, 2], size_m: [33.6, 0.1, 4], rotation_rpy_deg: [0, 0, 0], material: concrete}
+    - {center_m: [12, 17.5, 2], size_m: [15.1, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: drywall}
+    - {center_m: [24, 1.75, 2], size_m: [3.6, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: drywall}
+    - {center_m: [24, 13.5, 2], size_m: [9.1, 0.1, 4], rotation_rpy_deg: [0, 0, 90], material: drywall}
+    - {center_m: [35, 18, 2], size_m: [10.1, 0.1, 4], rotation_rpy_deg: [0, 0, 0], material: drywall}
+    - {center_m: [16, 14, 0.5], size_m: [1.2, 0.8, 1], material: wood}
+    - {center_m: [20, 20, 0.5], size_m: [1.2, 0.8, 1], material: wood}
+    - {center_m: [32, 12, 0.5], size_m: [1.2, 0.8, 1], material: wood}
+    - {center_m: [8, 18, 0.5], size_m: [1.2, 0.8, 1], material: wood}
+    - {center_m: [35, 22, 0.5], size_m: [1.2, 0.8, 1], material: wood}
+    - {center_m: [83.715, -5.363, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 13.039], material: metal}
+    - {center_m: [75.74, 10.327, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 15.471], material: metal}
+    - {center_m: [86.545, -1.411, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 10.64], material: metal}
+    - {center_m: [92.919, 13.652, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 103.879], material: metal}
+    - {center_m: [75.397, 25.773, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 75.445], material: metal}
+    - {center_m: [90.221, 13.12, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 18.55], material: metal}
+    - {center_m: [91.136, -3.734, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 98.594], material: metal}
+    - {center_m: [75.884, -9.378, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 89.355], material: metal}
+    - {center_m: [89.952, 22.198, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 105.401], material: metal}
+    - {center_m: [87.596, 1.19, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 125.819], material: metal}
+    - {center_m: [81.323, 13.275, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 157.525], material: metal}
+    - {center_m: [95.883, 0.669, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 21.252], material: metal}
+    - {center_m: [86.544, 21.314, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 167.989], material: metal}
+    - {center_m: [76.329, 12.555, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 61.222], material: metal}
+    - {center_m: [84.505, 9.854, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 12.377], material: metal}
+    - {center_m: [76.808, -0.123, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 10.92], material: metal}
+    - {center_m: [95.045, 16.474, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 51.227], material: metal}
+    - {center_m: [85.574, 17.421, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 169.317], material: metal}
+    - {center_m: [84.664, 14.88, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 10.612], material: metal}
+    - {center_m: [97.047, -6.309, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 71.622], material: metal}
+    - {center_m: [101.504, 9.846, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 80.854], material: metal}
+    - {center_m: [90.483, 26.869, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 155.517], material: metal}
+    - {center_m: [84.763, 26.904, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 27.166], material: metal}
+    - {center_m: [79.287, -1.794, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 2.171], material: metal}
+    - {center_m: [98.933, -3.977, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 0.737], material: metal}
+    - {center_m: [94.715, 10.682, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 82.196], material: metal}
+    - {center_m: [94.417, 12.608, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 71.816], material: metal}
+    - {center_m: [77.106, 15.909, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 34.31], material: metal}
+    - {center_m: [77.298, 14.432, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 0.042], material: metal}
+    - {center_m: [78.538, -7.536, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 110.473], material: metal}
+    - {center_m: [76.109, -2.85, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 26.739], material: metal}
+    - {center_m: [84.925, -6.595, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 178.758], material: metal}
+    - {center_m: [76.577, -7.504, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 133.263], material: metal}
+    - {center_m: [88.359, 18.45, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 36.939], material: metal}
+    - {center_m: [94.702, 28.222, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 176.13], material: metal}
+    - {center_m: [99.9, 18.633, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 93.311], material: metal}
+    - {center_m: [80.684, 11.829, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 114.56], material: metal}
+    - {center_m: [92.397, 22.69, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 145.094], material: metal}
+    - {center_m: [98.55, 20.554, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 35.985], material: metal}
+    - {center_m: [88.783, 20.164, 1.1], size_m: [6, 2.4, 2.6], rotation_rpy_deg: [0, 0, 142.221], material: metal}
+    - {center_m: [88.167, -3.48, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 80.501], material: metal}
+    - {center_m: [80.614, -2.019, 0.5], size_m: [4.2, 1.8, 1.4], rotation_rpy_deg: [0, 0, 60.793], material: metal}
+    - {center_m: [92.308, -11.916, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 143.936], material: metal}
+    - {center_m: [76.543, 17.066, 0.4], size_m: [2.5, 2, 1.2], rotation_rpy_deg: [0, 0, 140.815], material: metal}
+    - {center_m: [79.356, 22.722, 0.25], size_m: [1.5, 1.2, 0.9], rotation_rpy_deg: [0, 0, 15.615], material: metal}
+  cylinders:   # forest trees along the trail
+    - {center_m: [70.962, -40.902, 3.8], radius_m: 0.193, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [55.751, -61.283, 3.8], radius_m: 0.132, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [74.483, -63.118, 3.8], radius_m: 0.218, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [34.902, -43.013, 3.8], radius_m: 0.222, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [44.69, -48.821, 3.8], radius_m: 0.287, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [11.693, -46.455, 3.8], radius_m: 0.104, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [59.952, -40.756, 3.8], radius_m: 0.121, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [56.212, -59.544, 3.8], radius_m: 0.297, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [14.61, -36.035, 3.8], radius_m: 0.106, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [15.958, -47.963, 3.8], radius_m: 0.253, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [24.449, -46.581, 3.8], radius_m: 0.267, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [67.328, -42.801, 3.8], radius_m: 0.263, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [38.757, -37.532, 3.8], radius_m: 0.276, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [9.807, -59.141, 3.8], radius_m: 0.202, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [65.46, -39.152, 3.8], radius_m: 0.222, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.203, -59.206, 3.8], radius_m: 0.128, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [46.433, -60.149, 3.8], radius_m: 0.112, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [51.175, -47.017, 3.8], radius_m: 0.196, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.237, -35.737, 3.8], radius_m: 0.111, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [14.348, -62.65, 3.8], radius_m: 0.12, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [33.913, -63.108, 3.8], radius_m: 0.279, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [73.002, -44.604, 3.8], radius_m: 0.14, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [20.789, -47.739, 3.8], radius_m: 0.261, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [39.241, -35.969, 3.8], radius_m: 0.286, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [69.209, -35.432, 3.8], radius_m: 0.141, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [33.565, -50.668, 3.8], radius_m: 0.178, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [23.698, -42.523, 3.8], radius_m: 0.186, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [15.952, -54.311, 3.8], radius_m: 0.124, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.27, -33.936, 3.8], radius_m: 0.229, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [10.294, -49.032, 3.8], radius_m: 0.249, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [7.059, -35.682, 3.8], radius_m: 0.133, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [50.087, -56.841, 3.8], radius_m: 0.241, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [31.596, -52.588, 3.8], radius_m: 0.118, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [27.446, -53.185, 3.8], radius_m: 0.192, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [52.736, -51.701, 3.8], radius_m: 0.203, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [22.159, -33.255, 3.8], radius_m: 0.123, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [68.891, -56.686, 3.8], radius_m: 0.275, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [67.942, -58.19, 3.8], radius_m: 0.251, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [61.483, -36.813, 3.8], radius_m: 0.235, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [40.245, -47.527, 3.8], radius_m: 0.199, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [24.529, -55.07, 3.8], radius_m: 0.26, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [13.751, -35.351, 3.8], radius_m: 0.154, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [1.262, -61.166, 3.8], radius_m: 0.152, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [19.834, -60.106, 3.8], radius_m: 0.102, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [68.657, -44.105, 3.8], radius_m: 0.109, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [53.215, -33.98, 3.8], radius_m: 0.294, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [69.919, -43.883, 3.8], radius_m: 0.206, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [15.44, -49.738, 3.8], radius_m: 0.234, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [74.587, -62.818, 3.8], radius_m: 0.104, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [37.924, -32.702, 3.8], radius_m: 0.203, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [18.426, -49.694, 3.8], radius_m: 0.232, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [48.758, -42.992, 3.8], radius_m: 0.209, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [66.654, -32.95, 3.8], radius_m: 0.162, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [14.897, -35.778, 3.8], radius_m: 0.246, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [10.479, -32.338, 3.8], radius_m: 0.296, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [62.774, -63.544, 3.8], radius_m: 0.225, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [28.566, -47.81, 3.8], radius_m: 0.294, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [44.908, -41.834, 3.8], radius_m: 0.109, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [0.272, -52.347, 3.8], radius_m: 0.166, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [73.868, -53.647, 3.8], radius_m: 0.107, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [66.179, -57.028, 3.8], radius_m: 0.137, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [25.15, -61.316, 3.8], radius_m: 0.156, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.218, -61.093, 3.8], radius_m: 0.263, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [10.79, -45.222, 3.8], radius_m: 0.179, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [22.473, -43.851, 3.8], radius_m: 0.117, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [71.823, -36.696, 3.8], radius_m: 0.131, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [66.96, -38.911, 3.8], radius_m: 0.219, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [57.323, -40.938, 3.8], radius_m: 0.199, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [21.313, -44.201, 3.8], radius_m: 0.129, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [61.864, -41.12, 3.8], radius_m: 0.203, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [37.916, -34.884, 3.8], radius_m: 0.251, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [42.636, -37.987, 3.8], radius_m: 0.103, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [53.339, -33.406, 3.8], radius_m: 0.229, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [6.382, -62.66, 3.8], radius_m: 0.227, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [71.964, -51.948, 3.8], radius_m: 0.19, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [3.809, -63.397, 3.8], radius_m: 0.206, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [34.271, -61.756, 3.8], radius_m: 0.287, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [67.339, -61.058, 3.8], radius_m: 0.205, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [55.93, -48.837, 3.8], radius_m: 0.262, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [63.46, -56.487, 3.8], radius_m: 0.251, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [17.305, -43.202, 3.8], radius_m: 0.192, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [63.415, -61.544, 3.8], radius_m: 0.282, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [21.549, -62.504, 3.8], radius_m: 0.227, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [14.872, -44.809, 3.8], radius_m: 0.166, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [48.865, -41.828, 3.8], radius_m: 0.224, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [10.008, -48.563, 3.8], radius_m: 0.197, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [72.938, -60.815, 3.8], radius_m: 0.144, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [21.416, -49.091, 3.8], radius_m: 0.253, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [74.498, -46.43, 3.8], radius_m: 0.162, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [21.719, -61.553, 3.8], radius_m: 0.201, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [74.596, -32.193, 3.8], radius_m: 0.177, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [68.742, -34.223, 3.8], radius_m: 0.115, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [6.773, -40.08, 3.8], radius_m: 0.152, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [26.967, -44.692, 3.8], radius_m: 0.226, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [20.968, -60.394, 3.8], radius_m: 0.173, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [37.342, -35.963, 3.8], radius_m: 0.179, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [11.93, -33.601, 3.8], radius_m: 0.236, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [31.214, -51.965, 3.8], radius_m: 0.124, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [24.849, -53.614, 3.8], radius_m: 0.168, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [29.869, -33.924, 3.8], radius_m: 0.139, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [0.879, -40.323, 3.8], radius_m: 0.151, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [65.248, -61.555, 3.8], radius_m: 0.285, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [56.674, -36.664, 3.8], radius_m: 0.156, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [47.622, -59.235, 3.8], radius_m: 0.294, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [32.718, -53.901, 3.8], radius_m: 0.255, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.886, -50.312, 3.8], radius_m: 0.106, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [57.124, -51.199, 3.8], radius_m: 0.275, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [30.816, -44.323, 3.8], radius_m: 0.128, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [65.211, -48.462, 3.8], radius_m: 0.282, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [41.258, -58.536, 3.8], radius_m: 0.183, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [55.406, -43.11, 3.8], radius_m: 0.181, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [17.9, -48.538, 3.8], radius_m: 0.234, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [8.981, -43.417, 3.8], radius_m: 0.115, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [37.545, -38.022, 3.8], radius_m: 0.21, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [33.974, -53.349, 3.8], radius_m: 0.252, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [32.057, -46.471, 3.8], radius_m: 0.149, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [13.102, -46.212, 3.8], radius_m: 0.164, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [27.623, -38.101, 3.8], radius_m: 0.14, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [1.506, -36.14, 3.8], radius_m: 0.177, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [55.938, -57.28, 3.8], radius_m: 0.154, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [56.408, -48.059, 3.8], radius_m: 0.215, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [27.011, -42.024, 3.8], radius_m: 0.206, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [59.273, -36.844, 3.8], radius_m: 0.119, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [48.434, -50.181, 3.8], radius_m: 0.162, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [61.075, -33.023, 3.8], radius_m: 0.125, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [60.319, -33.015, 3.8], radius_m: 0.198, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [69.612, -47.108, 3.8], radius_m: 0.194, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [16.785, -59.134, 3.8], radius_m: 0.294, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [8.167, -37.587, 3.8], radius_m: 0.24, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [63.488, -35.364, 3.8], radius_m: 0.117, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [58.265, -63.956, 3.8], radius_m: 0.125, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [42.704, -62.797, 3.8], radius_m: 0.243, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [72.183, -43.953, 3.8], radius_m: 0.206, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [7.458, -54.389, 3.8], radius_m: 0.289, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [59.287, -63.963, 3.8], radius_m: 0.207, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [74.728, -55.085, 3.8], radius_m: 0.163, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [62.956, -56.245, 3.8], radius_m: 0.205, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [41.025, -63.063, 3.8], radius_m: 0.182, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [48.724, -62.23, 3.8], radius_m: 0.139, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [66.364, -43.291, 3.8], radius_m: 0.116, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [17.088, -50.422, 3.8], radius_m: 0.174, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [36.971, -41.734, 3.8], radius_m: 0.244, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [27.174, -51.317, 3.8], radius_m: 0.101, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [21.908, -36.955, 3.8], radius_m: 0.113, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [57.439, -57.794, 3.8], radius_m: 0.193, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [8.176, -44.045, 3.8], radius_m: 0.222, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [67.236, -48.478, 3.8], radius_m: 0.282, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [69.144, -62.261, 3.8], radius_m: 0.105, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [44.71, -50.708, 3.8], radius_m: 0.242, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [13.808, -49.611, 3.8], radius_m: 0.242, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [23.565, -60.377, 3.8], radius_m: 0.116, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [48.935, -47.206, 3.8], radius_m: 0.194, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [62.935, -32.481, 3.8], radius_m: 0.188, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [8.172, -61.496, 3.8], radius_m: 0.116, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [31.514, -35.674, 3.8], radius_m: 0.212, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [60.295, -61.192, 3.8], radius_m: 0.241, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [14.679, -46.671, 3.8], radius_m: 0.189, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [35.59, -43.787, 3.8], radius_m: 0.15, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [46.906, -51.047, 3.8], radius_m: 0.175, length_m: 8.0, segments: 10, material: foliage}
+    - {center_m: [34.804, -38.293, 3.8], radius_m: 0.112, length_m: 8.0, segments: 10, material: foliage}
+  heightfields:   # outdoor ground, 0.2 m below the building floor with gentle waves
+    - {origin_m: [-10.0, -65.0], cell_m: 1.0, rows: 101, cols: 126, base_z_m: -0.2, waves: {amplitude_m: 0.08, wavelength_m: 9.0, direction_deg: 30}, material: gravel}
+
+robot:
+  track_width_m: 0.6
+  track_length_m: 0.9
+  max_step_m: 0.3
+  start_m: [5.0, 5.0]
+  start_yaw_deg: 0
+  turn_rate_deg_s: 60
+  path:
+    - {to_m: [5, 20], speed_m_s: 1.2}
+    - {to_m: [10, 22], speed_m_s: 1.2}
+    - {to_m: [5, 8], speed_m_s: 1.2}
+    - {to_m: [20, 6], speed_m_s: 1.2}
+    - {to_m: [46, 6], speed_m_s: 1.2}
+    - {to_m: [72, 6], speed_m_s: 1.2}
+    - {to_m: [72, -30], speed_m_s: 1.2}
+    - {to_m: [50, -30], speed_m_s: 1.2}
+    - {to_m: [50, -40], speed_m_s: 1.2}
+    - {to_m: [20, -40], speed_m_s: 1.2}
+    - {to_m: [20, -28], speed_m_s: 1.2}
+    - {to_m: [5, -28], speed_m_s: 1.2}
+    - {to_m: [5, -3], speed_m_s: 1.2}
+    - {to_m: [5, 5], speed_m_s: 1.2}
+    - {to_m: [20, 6], speed_m_s: 1.2}
+    - {to_m: [46, 6], speed_m_s: 1.2}
+    - {to_m: [110, 6], speed_m_s: 1.2}
+    - {to_m: [110, 33], speed_m_s: 1.2}
+    - {to_m: [60, 33], speed_m_s: 1.2}
+    - {to_m: [60, -14], speed_m_s: 1.2}
+    - {to_m: [30, -14], speed_m_s: 1.2}
+    - {to_m: [5, -12], speed_m_s: 1.2}
+    - {to_m: [5, -3], speed_m_s: 1.2}
+    - {to_m: [5, 5], speed_m_s: 1.2}
+    - {to_m: [5, -3], speed_m_s: 1.2}
+    - {to_m: [5, -56], speed_m_s: 1.2}
+    - {to_m: [35, -58], speed_m_s: 1.2}
+    - {to_m: [72, -50], speed_m_s: 1.2}
+    - {to_m: [92, -50], speed_m_s: 1.2}
+    - {to_m: [92, -28], speed_m_s: 1.2}
+    - {to_m: [72, -28], speed_m_s: 1.2}
+    - {to_m: [72, 6], speed_m_s: 1.2}
+    - {to_m: [46, 6], speed_m_s: 1.2}
+    - {to_m: [20, 6], speed_m_s: 1.2}
+    - {to_m: [5, 5], speed_m_s: 1.2}
+# path length 853 m
+
+sensors:
+  vlp16: {rpm: 600, range_noise_m: 0.01}
+  imu: {rate_hz: 400}
+  tracks: {}
+  radar: {}

@@ -1,0 +1,118 @@
+#include "cairn/sim/simulation.h"
+
+#include <stdexcept>
+
+#include "cairn/daemon/raw_recording_writer.h"
+#include "cairn/sim/mount_model.h"
+#include "cairn/sim/radar_simulator.h"
+#include "cairn/sim/track_encoder_simulator.h"
+#include "cairn/sim/vlp16_simulator.h"
+#include "cairn/sim/xsens_simulator.h"
+
+namespace cairn::sim {
+
+Simulation::Simulation(const Scenario& scenario, const SimulationOptions& options)
+    : scenario_(scenario),
+      profile_(daemon::load_robot_profile(options.profile.value_or(scenario.profile))),
+      streams_(std::make_unique<daemon::RawStreamTable>(profile_)),
+      start_(Time::from_seconds(scenario.start_time_s)),
+      duration_s_(options.duration_s.value_or(scenario.duration_s)) {
+  if (!(duration_s_ > 0.0)) throw std::invalid_argument("simulation duration must be positive");
+  const World& world = *scenario.world;
+  trajectory_ = std::make_unique<Trajectory>(world, scenario.robot, duration_s_, options.seed);
+  if (scenario.vlp16.enabled) {
+    const auto& src = source(scenario.vlp16.source, daemon::DeviceKind::kVelodyneVlp16);
+    Vlp16Streams s;
+    s.data = stream_of(src.name, "data");
+    s.position = streams_->find_by_topic("/" + src.name + "/position");
+    devices_.push_back(std::make_unique<Vlp16Simulator>(scenario.vlp16, world, *trajectory_,
+                                                        MountModel(src, scenario.vlp16.actuator_phase_deg), s, start_,
+                                                        duration_s_, options.seed));
+  }
+  if (scenario.imu.enabled) {
+    const auto& src = source(scenario.imu.source, daemon::DeviceKind::kXsensMti);
+    devices_.push_back(std::make_unique<XsensSimulator>(scenario.imu, *trajectory_, src.T_base_sensor,
+                                                        stream_of(src.name, "data"), src.serial.baud_rate, start_,
+                                                        duration_s_, options.seed));
+  }
+  if (scenario.tracks.enabled) {
+    const auto& src = source(scenario.tracks.source, daemon::DeviceKind::kCanopenTrackEncoders);
+    devices_.push_back(std::make_unique<TrackEncoderSimulator>(scenario.tracks, *trajectory_,
+                                                               stream_of(src.name, "data"), start_, duration_s_,
+                                                               options.seed));
+  }
+  if (scenario.radar.enabled) {
+    const auto& src = source(scenario.radar.source, daemon::DeviceKind::kTiMmwaveRadar);
+    devices_.push_back(std::make_unique<RadarSimulator>(scenario.radar, world, *trajectory_, src.T_base_sensor,
+                                                        stream_of(src.name, "data"), src.serial.baud_rate, start_,
+                                                        duration_s_, options.seed));
+  }
+}
+
+Simulation::~Simulation() = default;
+
+const daemon::SourceOptions& Simulation::source(const std::string& name, daemon::DeviceKind kind) const {
+  const daemon::SourceOptions* s = profile_.find_source(name);
+  if (!s) {
+    throw std::runtime_error("scenario '" + scenario_.name + "': profile '" + profile_.name + "' has no source '" +
+                             name + "'");
+  }
+  if (s->device != kind) {
+    throw std::runtime_error("scenario '" + scenario_.name + "': source '" + name + "' of profile '" + profile_.name +
+                             "' is a " + daemon::to_string(s->device) + ", expected " + daemon::to_string(kind));
+  }
+  return *s;
+}
+
+std::uint16_t Simulation::stream_of(const std::string& source_name, const std::string& stream_name) const {
+  const auto id = streams_->find_by_topic("/" + source_name + "/" + stream_name);
+  if (!id) {
+    throw std::runtime_error("profile '" + profile_.name + "': source '" + source_name + "' has no stream '" +
+                             stream_name + "'");
+  }
+  return *id;
+}
+
+std::vector<std::string> Simulation::device_names() const {
+  std::vector<std::string> names;
+  for (const auto& d : devices_) names.push_back(d->name());
+  return names;
+}
+
+RunStats Simulation::run(const EmitFn& emit) {
+  if (ran_) throw std::logic_error("Simulation::run called twice");
+  ran_ = true;
+  RunStats stats;
+  stats.messages_per_stream.assign(streams_->streams().size(), 0);
+  const EmitFn counted = [&](Time t, std::uint16_t stream, std::span<const std::byte> bytes) {
+    ++stats.messages;
+    stats.bytes += bytes.size();
+    ++stats.messages_per_stream[stream];
+    emit(t, stream, bytes);
+  };
+  for (;;) {
+    DeviceSimulator* next = nullptr;
+    Time best = Time::max();
+    for (const auto& d : devices_) {
+      const Time t = d->next_time();
+      if (t < best) {
+        best = t;
+        next = d.get();
+      }
+    }
+    if (!next) break;
+    next->emit_next(counted);
+  }
+  return stats;
+}
+
+RunStats Simulation::record(const std::filesystem::path& path) {
+  daemon::RawRecordingWriter writer(path, profile_, *streams_, true);
+  RunStats stats = run([&](Time t, std::uint16_t stream, std::span<const std::byte> bytes) {
+    writer.write(stream, t, bytes);
+  });
+  writer.close();
+  return stats;
+}
+
+}  // namespace cairn::sim
