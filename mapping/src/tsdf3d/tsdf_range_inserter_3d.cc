@@ -25,13 +25,12 @@ double TsdfRangeInserter3d::weight(double d_m, double tau) const {
   return std::exp(-options_.sigma_per_m2 * behind * behind);
 }
 
-void TsdfRangeInserter3d::update_voxel(TsdfGrid3d& grid, const Eigen::Vector3i& index, double d_m,
-                                       TsdfInsertionStats& stats) const {
-  const double tau = grid.truncation_distance_m();
+void TsdfRangeInserter3d::update_voxel(TsdfGrid3d::CachedWriter& writer, double tau, const Eigen::Vector3i& index,
+                                       double d_m, TsdfInsertionStats& stats) const {
   const double w = weight(d_m, tau);
   if (!(w > 0.0)) return;
   const double truncated = std::clamp(d_m, -tau, tau);
-  TsdfVoxel& voxel = grid.voxel(index);
+  TsdfVoxel& voxel = writer.voxel(index);
   const double total = static_cast<double>(voxel.weight) + w;
   voxel.sdf_m = static_cast<float>((static_cast<double>(voxel.weight) * voxel.sdf_m + w * truncated) / total);
   voxel.weight = static_cast<float>(std::min(total, options_.max_weight));
@@ -39,8 +38,9 @@ void TsdfRangeInserter3d::update_voxel(TsdfGrid3d& grid, const Eigen::Vector3i& 
 }
 
 // Updates the voxels along the ray whose projective distance d lies in [min_d_m, free-space limit].
-void TsdfRangeInserter3d::projective_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& end,
-                                         double min_d_m, TsdfGrid3d& grid, TsdfInsertionStats& stats) const {
+void TsdfRangeInserter3d::projective_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& end, double min_d_m,
+                                         TsdfGrid3d& grid, TsdfGrid3d::CachedWriter& writer,
+                                         TsdfInsertionStats& stats) const {
   const double range = (end - origin).norm();
   if (!(range > 0.0) || !std::isfinite(range)) return;
   const double tau = grid.truncation_distance_m();
@@ -51,15 +51,16 @@ void TsdfRangeInserter3d::projective_ray(const Eigen::Vector3d& origin, const Ei
   walk_voxels(origin, dir, t_begin, t_end, grid.resolution_m(), [&](const Eigen::Vector3i& index) {
     const double d = range - (grid.voxel_center(index) - origin).dot(dir);
     if (d < min_d_m) return;
-    update_voxel(grid, index, d, stats);
+    update_voxel(writer, tau, index, d, stats);
   });
 }
 
 void TsdfRangeInserter3d::euclidean_band(const Eigen::Vector3d& end, const Eigen::Vector3d& normal,
-                                         TsdfGrid3d& grid, TsdfInsertionStats& stats) const {
+                                         const TsdfGrid3d& grid, TsdfGrid3d::CachedWriter& writer,
+                                         TsdfInsertionStats& stats) const {
   const double tau = grid.truncation_distance_m();
   walk_voxels(end - tau * normal, normal, 0.0, 2.0 * tau, grid.resolution_m(), [&](const Eigen::Vector3i& index) {
-    update_voxel(grid, index, (grid.voxel_center(index) - end).dot(normal), stats);
+    update_voxel(writer, tau, index, (grid.voxel_center(index) - end).dot(normal), stats);
   });
 }
 
@@ -74,6 +75,7 @@ TsdfInsertionStats TsdfRangeInserter3d::insert(std::span<const Eigen::Vector3d> 
   const bool euclidean = options_.update_rule == TsdfUpdateRule::kApproximateEuclidean && !normals.empty();
   const double tau = grid.truncation_distance_m();
   TsdfInsertionStats stats;
+  TsdfGrid3d::CachedWriter writer(grid);
   for (std::size_t i = 0; i < ends.size(); ++i) {
     const Eigen::Vector3d& end = ends[i];
     const Eigen::Vector3d& origin = origins.size() == 1 ? origins[0] : origins[i];
@@ -85,17 +87,17 @@ TsdfInsertionStats TsdfRangeInserter3d::insert(std::span<const Eigen::Vector3d> 
       const double cosine = n.dot(dir);
       if (std::abs(cosine) >= options_.min_normal_cosine) {
         if (cosine > 0.0) n = -n;  // towards the sensor
-        euclidean_band(end, n, grid, stats);
+        euclidean_band(end, n, grid, writer, stats);
         ++stats.euclidean_beams;
         // Free space in front of the band along the ray, at the truncation value. A voxel on the ray at
         // projective distance d lies d |cos| from the local plane: start where that leaves the band.
         if (options_.free_space_weight > 0.0) {
-          projective_ray(origin, end, tau / std::abs(cosine) + 0.5 * grid.resolution_m(), grid, stats);
+          projective_ray(origin, end, tau / std::abs(cosine) + 0.5 * grid.resolution_m(), grid, writer, stats);
         }
         continue;
       }
     }
-    projective_ray(origin, end, -tau, grid, stats);
+    projective_ray(origin, end, -tau, grid, writer, stats);
   }
   return stats;
 }

@@ -57,6 +57,28 @@ class TsdfGrid3d {
   // Allocates the block if needed.
   TsdfVoxel& voxel(const Eigen::Vector3i& index);
 
+  // Write access that remembers the last block: consecutive voxels of a ray mostly share a block, so
+  // this skips most hash lookups. Invalidated by nothing (blocks never move or get freed).
+  class CachedWriter {
+   public:
+    explicit CachedWriter(TsdfGrid3d& grid) : grid_(grid) {}
+    TsdfVoxel& voxel(const Eigen::Vector3i& index) {
+      const Eigen::Vector3i block = block_of(index);
+      if (block_ptr_ == nullptr || block != block_) {
+        std::unique_ptr<Block>& slot = grid_.blocks_[block_key(block)];
+        if (!slot) slot = std::make_unique<Block>();
+        block_ptr_ = slot.get();
+        block_ = block;
+      }
+      return block_ptr_->voxels[local_offset(index, block)];
+    }
+
+   private:
+    TsdfGrid3d& grid_;
+    Eigen::Vector3i block_ = Eigen::Vector3i::Zero();
+    Block* block_ptr_ = nullptr;
+  };
+
   // Trilinear interpolation between the eight voxel centres around the point; nullopt unless all
   // eight are known (the validity rule of thesis 5.5.3).
   std::optional<TsdfSample3d> interpolate(const Eigen::Vector3d& point_in_map) const;

@@ -54,11 +54,12 @@ class TsdfRangeInserter3d {
   double weight(double d_m, double truncation_distance_m) const;
 
  private:
-  void update_voxel(TsdfGrid3d& grid, const Eigen::Vector3i& index, double d_m, TsdfInsertionStats& stats) const;
-  void projective_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& end, double carve_until_d_m,
-                      TsdfGrid3d& grid, TsdfInsertionStats& stats) const;
-  void euclidean_band(const Eigen::Vector3d& end, const Eigen::Vector3d& normal, TsdfGrid3d& grid,
-                      TsdfInsertionStats& stats) const;
+  void update_voxel(TsdfGrid3d::CachedWriter& writer, double tau, const Eigen::Vector3i& index, double d_m,
+                    TsdfInsertionStats& stats) const;
+  void projective_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& end, double min_d_m, TsdfGrid3d& grid,
+                      TsdfGrid3d::CachedWriter& writer, TsdfInsertionStats& stats) const;
+  void euclidean_band(const Eigen::Vector3d& end, const Eigen::Vector3d& normal, const TsdfGrid3d& grid,
+                      TsdfGrid3d::CachedWriter& writer, TsdfInsertionStats& stats) const;
 
   TsdfRangeInserter3dOptions options_;
 };
