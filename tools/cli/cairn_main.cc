@@ -6,7 +6,7 @@
 #include "cairn/core/logging.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"cairn — offline tool of the cairn mapping daemon (replay, import, record-info, simulate, decode)"};
+  CLI::App app{"cairn — offline tool of the cairn mapping daemon (replay, import, record-info, simulate, decode, map, eval)"};
   app.require_subcommand(1);
   cairn::cli::Action run;
   cairn::cli::add_replay_command(app, run);
@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   cairn::cli::add_record_info_command(app, run);
   cairn::cli::add_simulate_command(app, run);
   cairn::cli::add_decode_command(app, run);
+  cairn::cli::add_map_command(app, run);
+  cairn::cli::add_eval_command(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,5 +15,7 @@ void add_import_command(CLI::App& app, Action& run);
 void add_record_info_command(CLI::App& app, Action& run);
 void add_simulate_command(CLI::App& app, Action& run);
 void add_decode_command(CLI::App& app, Action& run);
+void add_map_command(CLI::App& app, Action& run);
+void add_eval_command(CLI::App& app, Action& run);
 
 }  // namespace cairn::cli

@@ -1,0 +1,52 @@
+# 2D SLAM parameters for the classic CARMEN laser logs (SICK LMS, 180 deg, 1 or 0.5 deg steps), read
+# by `cairn map` for profiles/laser-2d.yaml. Keys and units: config/README.md ("slam2d").
+range:
+  min_m: 0.1
+  max_m: 30.0              # longer readings are used neither for matching nor for the map
+  voxel_filter_m: 0.05     # matching points: one per 5 cm cell
+
+submaps:
+  fine_resolution_m: 0.05
+  coarse_resolution_m: 0.1
+  truncation_cells: 3.0    # tau = 0.15 m fine, 0.3 m coarse
+  insertions_per_submap: 20
+  free_space_weight: 0.3
+  max_free_space_m: 0.6    # free-space carving only this far in front of a hit
+
+local_matching:
+  rotation_search_window_deg: 3.0
+  rotation_search_step_deg: 1.0
+  translation_search_window_m: 0.1
+  max_correction_m: 0.5
+  max_correction_deg: 10.0
+  coarse: {max_iterations: 20, huber_scale_m: 0.1}
+  fine: {max_iterations: 20, huber_scale_m: 0.05}
+
+motion_filter:
+  max_distance_m: 0.2
+  max_angle_deg: 5.0
+  max_time_s: 5.0
+
+pose_graph:
+  local_translation_sigma_m: 0.02
+  local_rotation_sigma_deg: 0.5
+  odometry_translation_sigma_m: 0.2
+  odometry_rotation_sigma_deg: 3.0
+  loop_translation_sigma_m: 0.05
+  loop_rotation_sigma_deg: 1.0
+  huber_scale: 10.0
+  max_iterations: 30
+
+loop_closure:
+  enabled: true
+  search_radius_m: 15.0
+  scan_stride: 3
+  min_submap_separation: 2
+  linear_search_window_m: 4.0
+  angular_search_window_deg: 30.0
+  depth: 7
+  max_mean_abs_tsdf_m: 0.12
+  min_overlap_fraction: 0.3
+  max_refined_mean_abs_tsdf_m: 0.08
+  threads: 2
+  deterministic: true

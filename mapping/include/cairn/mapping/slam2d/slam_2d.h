@@ -1,0 +1,70 @@
+#pragma once
+// 2D SLAM front to back (thesis 5.6 in 2D): LocalSlam2d registers every scan against the active
+// submaps; scans that pass the motion filter become pose-graph scan nodes, each submap a submap node,
+// with a local-match constraint from every submap to every scan inserted into it and an odometry
+// constraint between consecutive scan nodes. When a submap finishes, constraint-search jobs match a
+// subset of its scans against other finished submaps within a search radius (branch and bound on the
+// coarse grid, refined by the continuous registration on the fine grid); accepted matches become
+// loop-closure constraints and the graph is optimised. Optimised poses are fed back as the correction
+// T_global_local, so every later scan is published in the corrected frame; the local frame itself is
+// never moved.
+//
+// Deterministic mode waits for the search jobs and runs the optimisation synchronously right after a
+// submap finishes, so two runs on the same input give the same trajectory; otherwise jobs and the
+// optimiser run in the background and their results are taken at the next scan.
+// Not thread-safe: one thread calls add_scan()/finish().
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+#include "cairn/core/laser_scan_2d.h"
+#include "cairn/core/transform.h"
+#include "cairn/mapping/slam2d/local_slam_2d.h"
+#include "cairn/mapping/slam2d/slam_2d_options.h"
+
+namespace cairn::mapping {
+
+struct Slam2dStatistics {
+  std::size_t scans = 0;
+  std::size_t matched_scans = 0;         // local registration accepted
+  std::size_t scan_nodes = 0;
+  std::size_t submaps = 0;
+  std::size_t finished_submaps = 0;
+  std::size_t search_jobs = 0;           // scan-vs-submap searches run
+  std::size_t loop_closures = 0;         // accepted loop-closure constraints
+  std::size_t optimizations = 0;
+};
+
+// A submap with its current global pose, for map export.
+struct SubmapView2d {
+  const Submap2d* submap = nullptr;
+  Rigid2d T_global_submap;
+};
+
+class Slam2d {
+ public:
+  // Throws std::invalid_argument for inconsistent options.
+  explicit Slam2d(const Slam2dOptions& options);
+  ~Slam2d();
+  Slam2d(const Slam2d&) = delete;
+  Slam2d& operator=(const Slam2d&) = delete;
+
+  // Adds one scan with the odometry pose at its time (any odometry frame; only its changes are used).
+  // Returns the scan's index (0, 1, ... in call order).
+  std::size_t add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose);
+
+  // Waits for all search jobs, adds their constraints and runs the final optimisation.
+  void finish();
+
+  // Current global pose of every scan added, in call order.
+  std::vector<Rigid2d> trajectory() const;
+  std::vector<SubmapView2d> submaps() const;
+  Slam2dStatistics statistics() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cairn::mapping

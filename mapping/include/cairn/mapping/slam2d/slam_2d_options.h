@@ -1,0 +1,53 @@
+#pragma once
+// Options of the 2D SLAM pipeline and their strict YAML form (config/slam2d/*.yaml, keys and units in
+// config/README.md). Every key is optional (defaults below); unknown keys, wrong types and values out
+// of range throw ConfigError with file:line (cairn/core/config_reader.h).
+
+#include <cstddef>
+#include <filesystem>
+
+#include "cairn/core/config_reader.h"
+#include "cairn/mapping/slam2d/local_slam_2d.h"
+
+namespace cairn::mapping {
+
+// Standard deviations of the pose-graph constraints (information = diag(1/sigma^2)).
+struct PoseGraphWeights2dOptions {
+  double local_translation_sigma_m = 0.02;
+  double local_rotation_sigma_deg = 0.5;
+  double odometry_translation_sigma_m = 0.1;  // per odometry constraint between consecutive scan nodes
+  double odometry_rotation_sigma_deg = 2.0;
+  double loop_translation_sigma_m = 0.05;
+  double loop_rotation_sigma_deg = 1.0;
+};
+
+struct LoopClosure2dOptions {
+  bool enabled = true;
+  double search_radius_m = 10.0;          // submaps whose origins are this close to the scan are searched
+  std::size_t scan_stride = 3;            // every n-th scan node of a finished submap is searched
+  std::size_t min_submap_separation = 2;  // skip submaps this close in creation order (they overlap anyway)
+  // Branch and bound (see constraint_search/branch_and_bound_matcher_2d.h):
+  double linear_search_window_m = 2.0;
+  double angular_search_window_deg = 15.0;
+  double angular_step_deg = 0.0;          // 0 = from the scan's extent
+  int depth = 6;
+  double max_mean_abs_tsdf_m = 0.05;      // acceptance threshold, eq. 5.18 per point
+  double min_overlap_fraction = 0.4;
+  double max_refined_mean_abs_tsdf_m = 0.04;  // after the continuous refinement on the fine grid
+  double huber_scale = 1.0;               // Huber loss on loop-closure residuals (whitened units)
+  int optimizer_iterations = 30;
+  std::size_t threads = 1;                // constraint-search workers
+  bool deterministic = true;              // wait for jobs and optimisation at each finished submap
+};
+
+struct Slam2dOptions {
+  LocalSlam2dOptions local;
+  PoseGraphWeights2dOptions weights;
+  LoopClosure2dOptions loop_closure;
+};
+
+// Reads the keys of `map` (the top level of a slam2d file) and calls map.finish().
+Slam2dOptions read_slam2d_options(ConfigMap& map);
+Slam2dOptions load_slam2d_options(const std::filesystem::path& path);
+
+}  // namespace cairn::mapping

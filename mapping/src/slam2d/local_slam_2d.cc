@@ -1,0 +1,157 @@
+#include "cairn/mapping/slam2d/local_slam_2d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_set>
+
+namespace cairn::mapping {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+}  // namespace
+
+LocalSlam2d::LocalSlam2d(const LocalSlam2dOptions& options)
+    : options_(options), coarse_matcher_(options.coarse_matcher), fine_matcher_(options.fine_matcher) {
+  // Validate the submap options now rather than at the first scan.
+  Submap2d probe(Rigid2d::identity(), options.submaps);
+}
+
+std::vector<Eigen::Vector2d> LocalSlam2d::valid_points(const LaserScan2d& scan, float min_range_m, float max_range_m) {
+  std::vector<Eigen::Vector2d> points;
+  points.reserve(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (!scan.is_valid(i)) continue;
+    const float r = scan.ranges_m[i];
+    if (r < min_range_m || r >= max_range_m) continue;
+    points.push_back(scan.point_in_sensor(i));
+  }
+  return points;
+}
+
+std::vector<Eigen::Vector2d> LocalSlam2d::voxel_filter(const std::vector<Eigen::Vector2d>& points, double cell_m) {
+  if (!(cell_m > 0.0)) return points;
+  std::unordered_set<std::uint64_t> seen;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(points.size());
+  for (const Eigen::Vector2d& p : points) {
+    const auto ix = static_cast<std::int32_t>(std::floor(p.x() / cell_m));
+    const auto iy = static_cast<std::int32_t>(std::floor(p.y() / cell_m));
+    const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) |
+                              static_cast<std::uint32_t>(iy);
+    if (seen.insert(key).second) out.push_back(p);
+  }
+  return out;
+}
+
+Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points,
+                                     const Rigid2d& seed) const {
+  const double tau = grid.truncation_distance_m();
+  const double step = std::max(options_.rotation_search_step_deg, 1e-3) * kDegToRad;
+  const int angles = static_cast<int>(std::floor(options_.rotation_search_window_deg * kDegToRad / step + 1e-9));
+  const double t_step = grid.resolution_m();
+  const int shifts = static_cast<int>(std::floor(options_.translation_search_window_m / t_step + 1e-9));
+  if (angles == 0 && shifts == 0) return seed;
+  Rigid2d best = seed;
+  double best_score = std::numeric_limits<double>::infinity();
+  std::vector<Eigen::Vector2d> rotated(points.size());
+  for (int a = -angles; a <= angles; ++a) {
+    const Rigid2d candidate_rotation(seed.translation(), seed.angle_rad() + a * step);
+    for (std::size_t k = 0; k < points.size(); ++k) rotated[k] = candidate_rotation * points[k];
+    for (int ix = -shifts; ix <= shifts; ++ix) {
+      for (int iy = -shifts; iy <= shifts; ++iy) {
+        const Eigen::Vector2d shift(ix * t_step, iy * t_step);
+        double score = 0.0;
+        for (const Eigen::Vector2d& p : rotated) {
+          const TsdfCell2d* c = grid.find(grid.cell_index(p + shift));
+          score += (c != nullptr && c->weight > 0.0F) ? std::min(std::fabs(static_cast<double>(c->sdf_m)), tau) : tau;
+          if (score >= best_score) break;
+        }
+        // Prefer the seed on ties (a, ix, iy closest to zero are visited in no special order, so
+        // only a strictly better score replaces the best).
+        const bool at_seed = a == 0 && ix == 0 && iy == 0;
+        if (score < best_score || (at_seed && score <= best_score)) {
+          best_score = score;
+          best = Rigid2d(candidate_rotation.translation() + shift, candidate_rotation.angle_rad());
+        }
+      }
+    }
+  }
+  return best;
+}
+
+Rigid2d LocalSlam2d::register_scan(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
+                                   const Rigid2d& seed_local, bool& matched) const {
+  matched = false;
+  const Rigid2d seed = submap.T_local_submap().inverse() * seed_local;
+  Rigid2d estimate = search_rotation(submap.coarse(), points, seed);
+  if (Result<TsdfScanMatch2d> coarse = coarse_matcher_.match(submap.coarse(), points, estimate)) {
+    estimate = coarse->T_map_sensor;
+  } else {
+    return seed_local;
+  }
+  if (Result<TsdfScanMatch2d> fine = fine_matcher_.match(submap.fine(), points, estimate)) {
+    estimate = fine->T_map_sensor;
+  }
+  const Rigid2d correction = seed.inverse() * estimate;
+  if (correction.translation().norm() > options_.max_correction_m ||
+      std::fabs(wrap(correction.angle_rad())) > options_.max_correction_deg * kDegToRad) {
+    return seed_local;
+  }
+  matched = true;
+  return submap.T_local_submap() * estimate;
+}
+
+LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
+  LocalScanResult2d out;
+  ++scans_;
+  const Rigid2d odom_delta = last_odometry_ ? last_odometry_->inverse() * odometry_pose : Rigid2d::identity();
+  const Rigid2d seed = scans_ == 1 ? Rigid2d::identity() : last_T_local_sensor_ * odom_delta;
+  last_odometry_ = odometry_pose;
+
+  const std::vector<Eigen::Vector2d> all_points = valid_points(scan, options_.min_range_m, options_.max_range_m);
+  out.points_in_sensor = voxel_filter(all_points, options_.voxel_filter_m);
+  out.T_local_sensor = seed;
+  if (!active_.empty() && submaps_[active_.front()]->insertion_count() > 0 && !out.points_in_sensor.empty()) {
+    out.T_local_sensor = register_scan(*submaps_[active_.front()], out.points_in_sensor, seed, out.matched);
+    if (out.matched) ++matched_;
+  }
+  last_T_local_sensor_ = out.T_local_sensor;
+
+  // Motion filter.
+  bool insert = !last_inserted_pose_.has_value();
+  if (!insert) {
+    const Rigid2d moved = last_inserted_pose_->inverse() * out.T_local_sensor;
+    insert = moved.translation().norm() >= options_.motion_filter.max_distance_m ||
+             std::fabs(wrap(moved.angle_rad())) >= options_.motion_filter.max_angle_deg * kDegToRad ||
+             (scan.stamp - last_inserted_stamp_).to_seconds() >= options_.motion_filter.max_time_s;
+  }
+  if (!insert || all_points.empty()) return out;
+  out.inserted = true;
+  last_inserted_pose_ = out.T_local_sensor;
+  last_inserted_stamp_ = scan.stamp;
+  if (active_.empty()) {
+    submaps_.push_back(std::make_unique<Submap2d>(out.T_local_sensor, options_.submaps));
+    active_.push_back(submaps_.size() - 1);
+  }
+  for (const std::size_t index : active_) {
+    Submap2d& submap = *submaps_[index];
+    submap.insert(all_points, out.T_local_sensor);
+    out.insertions.push_back({index, submap.T_local_submap().inverse() * out.T_local_sensor});
+  }
+  while (!active_.empty() && submaps_[active_.front()]->finished()) {
+    out.finished_submaps.push_back(active_.front());
+    active_.erase(active_.begin());
+  }
+  const std::size_t half = std::max<std::size_t>(1, options_.submaps.insertions_per_submap / 2);
+  if (active_.empty() || submaps_[active_.back()]->insertion_count() >= half) {
+    submaps_.push_back(std::make_unique<Submap2d>(out.T_local_sensor, options_.submaps));
+    active_.push_back(submaps_.size() - 1);
+  }
+  return out;
+}
+
+}  // namespace cairn::mapping

@@ -1,0 +1,358 @@
+#include "cairn/mapping/slam2d/slam_2d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <tuple>
+
+#include "cairn/mapping/constraint_search/branch_and_bound_matcher_2d.h"
+#include "cairn/mapping/constraint_search/constraint_search_pool.h"
+#include "cairn/mapping/pose_graph/background_pose_graph_optimizer_2d.h"
+#include "cairn/mapping/pose_graph/pose_graph_2d.h"
+
+namespace cairn::mapping {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+Eigen::Matrix3d information(double sigma_m, double sigma_deg) {
+  const double st = 1.0 / (sigma_m * sigma_m);
+  const double sr = 1.0 / ((sigma_deg * kDegToRad) * (sigma_deg * kDegToRad));
+  return Eigen::Vector3d(st, st, sr).asDiagonal();
+}
+
+PoseGraph2dOptions graph_options(const LoopClosure2dOptions& o) {
+  PoseGraph2dOptions g;
+  g.huber_scale = o.huber_scale;
+  g.max_iterations = o.optimizer_iterations;
+  return g;
+}
+
+// Mean over the points of min(|Phi|, tau) on `grid` (bilinear; unknown counts tau).
+double mean_abs_tsdf(const TsdfGrid2d& grid, std::span<const Eigen::Vector2d> points, const Rigid2d& T_grid_sensor) {
+  if (points.empty()) return grid.truncation_distance_m();
+  const double tau = grid.truncation_distance_m();
+  double sum = 0.0;
+  for (const Eigen::Vector2d& p : points) {
+    const std::optional<TsdfSample2d> s = grid.interpolate(T_grid_sensor * p);
+    sum += s ? std::min(std::fabs(s->sdf_m), tau) : tau;
+  }
+  return sum / static_cast<double>(points.size());
+}
+
+CellBox2d to_cell_box(const Eigen::AlignedBox2i& box) {
+  CellBox2d out;
+  out.min = box.min();
+  out.max = box.max();
+  return out;
+}
+
+}  // namespace
+
+struct Slam2d::Impl {
+  struct ScanRecord {
+    Rigid2d T_local_sensor;
+    Rigid2d odometry;
+    std::optional<std::size_t> node_scan;  // index into node_scans
+    std::optional<std::size_t> anchor;     // last node scan at or before this scan
+    Rigid2d T_anchor_scan;
+  };
+  struct NodeScan {
+    std::size_t graph_node = 0;
+    std::size_t scan = 0;
+    std::shared_ptr<const std::vector<Eigen::Vector2d>> points;  // shared with search jobs
+    Rigid2d T_local_sensor;
+  };
+  struct Candidate {
+    std::size_t node_scan = 0;
+    Rigid2d T_target_sensor_seed;
+    std::shared_ptr<const std::vector<Eigen::Vector2d>> points;
+  };
+  struct SubmapRecord {
+    std::size_t graph_node = 0;
+    std::vector<std::size_t> node_scans;
+    bool finished = false;
+  };
+  struct Found {
+    std::size_t submap = 0;
+    std::size_t node_scan = 0;
+    Rigid2d T_submap_sensor;
+  };
+
+  explicit Impl(const Slam2dOptions& o)
+      : options(o), local(o.local), graph(graph_options(o.loop_closure)) {
+    if (o.loop_closure.enabled) {
+      ConstraintSearchPoolOptions pool_options;
+      pool_options.num_threads = static_cast<int>(o.loop_closure.threads);
+      pool_options.max_queued_jobs = 1U << 20;  // never drop a search
+      pool = std::make_unique<ConstraintSearchPool>(pool_options);
+      if (!o.loop_closure.deterministic) background = std::make_unique<BackgroundPoseGraphOptimizer2d>();
+    }
+    bnb.linear_search_window_m = o.loop_closure.linear_search_window_m;
+    bnb.angular_search_window_deg = o.loop_closure.angular_search_window_deg;
+    bnb.angular_step_deg = o.loop_closure.angular_step_deg;
+    bnb.depth = o.loop_closure.depth;
+    bnb.max_mean_abs_tsdf_m = o.loop_closure.max_mean_abs_tsdf_m;
+    bnb.min_overlap_fraction = o.loop_closure.min_overlap_fraction;
+    bnb.refine = true;
+    refiner_options = o.local.fine_matcher;
+  }
+
+  ~Impl() {
+    if (pool) pool->shutdown();
+  }
+
+  std::size_t add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
+    take_background_result();
+    LocalScanResult2d r = local.add_scan(scan, odometry_pose);
+    ScanRecord record;
+    record.T_local_sensor = r.T_local_sensor;
+    record.odometry = odometry_pose;
+    const std::size_t index = scans.size();
+    if (r.inserted) {
+      for (const SubmapInsertion2d& insertion : r.insertions) {
+        while (submap_records.size() <= insertion.submap) {
+          const Submap2d& s = *local.submaps()[submap_records.size()];
+          SubmapRecord sr;
+          sr.graph_node = graph.add_node(PoseGraphNodeKind2d::kSubmap, T_global_local * s.T_local_submap());
+          submap_records.push_back(sr);
+        }
+      }
+      NodeScan node;
+      node.graph_node = graph.add_node(PoseGraphNodeKind2d::kScan, T_global_local * r.T_local_sensor);
+      node.scan = index;
+      node.points = std::make_shared<const std::vector<Eigen::Vector2d>>(std::move(r.points_in_sensor));
+      node.T_local_sensor = r.T_local_sensor;
+      const std::size_t node_index = node_scans.size();
+      for (const SubmapInsertion2d& insertion : r.insertions) {
+        PoseGraphConstraint2d c;
+        c.from_node = submap_records[insertion.submap].graph_node;
+        c.to_node = node.graph_node;
+        c.T_from_to = insertion.T_submap_sensor;
+        c.information = information(options.weights.local_translation_sigma_m, options.weights.local_rotation_sigma_deg);
+        c.kind = PoseGraphConstraintKind2d::kLocalMatch;
+        graph.add_constraint(c);
+        submap_records[insertion.submap].node_scans.push_back(node_index);
+      }
+      if (!node_scans.empty()) {
+        const NodeScan& previous = node_scans.back();
+        PoseGraphConstraint2d c;
+        c.from_node = previous.graph_node;
+        c.to_node = node.graph_node;
+        c.T_from_to = scans[previous.scan].odometry.inverse() * odometry_pose;
+        c.information =
+            information(options.weights.odometry_translation_sigma_m, options.weights.odometry_rotation_sigma_deg);
+        c.kind = PoseGraphConstraintKind2d::kOdometry;
+        graph.add_constraint(c);
+      }
+      node_scans.push_back(std::move(node));
+      record.node_scan = node_index;
+      record.anchor = node_index;
+    } else if (!node_scans.empty()) {
+      record.anchor = node_scans.size() - 1;
+      record.T_anchor_scan = node_scans.back().T_local_sensor.inverse() * r.T_local_sensor;
+    }
+    scans.push_back(record);
+    for (const std::size_t finished : r.finished_submaps) on_submap_finished(finished);
+    return index;
+  }
+
+  void on_submap_finished(std::size_t submap) {
+    submap_records[submap].finished = true;
+    ++finished_count;
+    if (!pool) return;
+    schedule_searches(submap);
+    if (options.loop_closure.deterministic) {
+      pool->wait_idle();
+      if (collect_found() > 0) optimize_now();
+    } else if (collect_found() > 0) {
+      background->request_optimization(graph);
+    }
+  }
+
+  // Jobs: a subset of the finished submap's scans against every other finished submap nearby.
+  void schedule_searches(std::size_t submap) {
+    const LoopClosure2dOptions& lc = options.loop_closure;
+    const SubmapRecord& record = submap_records[submap];
+    std::vector<std::size_t> chosen;
+    for (std::size_t k = 0; k < record.node_scans.size(); k += lc.scan_stride) chosen.push_back(record.node_scans[k]);
+    for (std::size_t target = 0; target < submap_records.size(); ++target) {
+      if (!submap_records[target].finished || target == submap) continue;
+      const std::size_t separation = target > submap ? target - submap : submap - target;
+      if (separation < lc.min_submap_separation) continue;
+      const Rigid2d T_global_target = graph.pose(submap_records[target].graph_node);
+      std::vector<Candidate> candidates;
+      for (const std::size_t n : chosen) {
+        const Rigid2d T_global_sensor = graph.pose(node_scans[n].graph_node);
+        if ((T_global_sensor.translation() - T_global_target.translation()).norm() > lc.search_radius_m) continue;
+        candidates.push_back({n, T_global_target.inverse() * T_global_sensor, node_scans[n].points});
+      }
+      if (candidates.empty()) continue;
+      const Submap2d* target_submap = local.submaps()[target].get();
+      search_jobs += candidates.size();
+      pool->submit([this, target, target_submap, candidates = std::move(candidates)] {
+        search(target, *target_submap, candidates);
+      });
+    }
+  }
+
+  // Runs on a pool thread: reads only finished submaps and node-scan points (both immutable).
+  void search(std::size_t target, const Submap2d& submap, const std::vector<Candidate>& candidates) {
+    if (submap.coarse_cell_bounds().isEmpty()) return;
+    std::optional<BranchAndBoundMatcher2d> matcher;
+    try {
+      matcher.emplace(submap.coarse(), to_cell_box(submap.coarse_cell_bounds()), bnb);
+    } catch (const std::invalid_argument&) {
+      return;  // a submap without known cells cannot constrain anything
+    }
+    const TsdfScanMatcher2d refiner(refiner_options);
+    std::vector<Found> found_here;
+    for (const Candidate& candidate : candidates) {
+      const std::vector<Eigen::Vector2d>& points = *candidate.points;
+      Result<BranchAndBoundMatch2d> m = matcher->match(points, candidate.T_target_sensor_seed);
+      if (!m || !m->accepted) continue;
+      Rigid2d pose = m->T_submap_sensor;
+      if (Result<TsdfScanMatch2d> fine = refiner.match(submap.fine(), points, pose)) pose = fine->T_map_sensor;
+      if (mean_abs_tsdf(submap.fine(), points, pose) > options.loop_closure.max_refined_mean_abs_tsdf_m) continue;
+      found_here.push_back({target, candidate.node_scan, pose});
+    }
+    const std::lock_guard<std::mutex> lock(found_mutex);
+    found.insert(found.end(), found_here.begin(), found_here.end());
+  }
+
+  // Moves searched matches into the graph in a fixed order; returns how many.
+  std::size_t collect_found() {
+    std::vector<Found> taken;
+    {
+      const std::lock_guard<std::mutex> lock(found_mutex);
+      taken.swap(found);
+    }
+    std::sort(taken.begin(), taken.end(), [](const Found& a, const Found& b) {
+      return std::tie(a.submap, a.node_scan) < std::tie(b.submap, b.node_scan);
+    });
+    for (const Found& f : taken) {
+      PoseGraphConstraint2d c;
+      c.from_node = submap_records[f.submap].graph_node;
+      c.to_node = node_scans[f.node_scan].graph_node;
+      c.T_from_to = f.T_submap_sensor;
+      c.information = information(options.weights.loop_translation_sigma_m, options.weights.loop_rotation_sigma_deg);
+      c.kind = PoseGraphConstraintKind2d::kLoopClosure;
+      graph.add_constraint(c);
+    }
+    loop_closures += taken.size();
+    return taken.size();
+  }
+
+  void optimize_now() {
+    if (graph.optimize().ok()) ++optimizations;
+    update_correction();
+  }
+
+  void take_background_result() {
+    if (!background) return;
+    std::optional<std::vector<Rigid2d>> poses = background->take_result();
+    if (!poses) return;
+    ++optimizations;
+    const std::size_t solved = std::min(poses->size(), graph.node_count());
+    for (std::size_t i = 0; i < solved; ++i) graph.set_pose(i, (*poses)[i]);
+    // Re-seed nodes added after the snapshot with the correction of the last solved scan node.
+    std::optional<Rigid2d> correction;
+    for (const NodeScan& n : node_scans) {
+      if (n.graph_node < solved) correction = graph.pose(n.graph_node) * n.T_local_sensor.inverse();
+    }
+    if (!correction) return;
+    T_global_local = *correction;
+    for (const NodeScan& n : node_scans) {
+      if (n.graph_node >= solved) graph.set_pose(n.graph_node, T_global_local * n.T_local_sensor);
+    }
+    for (std::size_t s = 0; s < submap_records.size(); ++s) {
+      if (submap_records[s].graph_node >= solved) {
+        graph.set_pose(submap_records[s].graph_node, T_global_local * local.submaps()[s]->T_local_submap());
+      }
+    }
+  }
+
+  void update_correction() {
+    if (node_scans.empty()) return;
+    const NodeScan& last = node_scans.back();
+    T_global_local = graph.pose(last.graph_node) * last.T_local_sensor.inverse();
+  }
+
+  void finish() {
+    if (!pool) return;
+    pool->wait_idle();
+    if (background) {
+      background->wait_idle();
+      take_background_result();
+    }
+    collect_found();
+    if (loop_closures > 0) optimize_now();
+  }
+
+  std::vector<Rigid2d> trajectory() const {
+    std::vector<Rigid2d> out;
+    out.reserve(scans.size());
+    for (const ScanRecord& s : scans) {
+      if (s.anchor) {
+        out.push_back(graph.pose(node_scans[*s.anchor].graph_node) * s.T_anchor_scan);
+      } else {
+        out.push_back(T_global_local * s.T_local_sensor);
+      }
+    }
+    return out;
+  }
+
+  Slam2dOptions options;
+  LocalSlam2d local;
+  PoseGraph2d graph;
+  BranchAndBoundMatcher2dOptions bnb;
+  TsdfScanMatcher2dOptions refiner_options;
+  std::unique_ptr<ConstraintSearchPool> pool;
+  std::unique_ptr<BackgroundPoseGraphOptimizer2d> background;
+  std::vector<ScanRecord> scans;
+  std::vector<NodeScan> node_scans;
+  std::vector<SubmapRecord> submap_records;
+  Rigid2d T_global_local;
+  std::mutex found_mutex;
+  std::vector<Found> found;
+  std::size_t finished_count = 0;
+  std::size_t search_jobs = 0;
+  std::size_t loop_closures = 0;
+  std::size_t optimizations = 0;
+};
+
+Slam2d::Slam2d(const Slam2dOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+Slam2d::~Slam2d() = default;
+
+std::size_t Slam2d::add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
+  return impl_->add_scan(scan, odometry_pose);
+}
+
+void Slam2d::finish() { impl_->finish(); }
+
+std::vector<Rigid2d> Slam2d::trajectory() const { return impl_->trajectory(); }
+
+std::vector<SubmapView2d> Slam2d::submaps() const {
+  std::vector<SubmapView2d> out;
+  for (std::size_t s = 0; s < impl_->submap_records.size(); ++s) {
+    out.push_back({impl_->local.submaps()[s].get(), impl_->graph.pose(impl_->submap_records[s].graph_node)});
+  }
+  return out;
+}
+
+Slam2dStatistics Slam2d::statistics() const {
+  Slam2dStatistics s;
+  s.scans = impl_->local.scans();
+  s.matched_scans = impl_->local.matched_scans();
+  s.scan_nodes = impl_->node_scans.size();
+  s.submaps = impl_->submap_records.size();
+  s.finished_submaps = impl_->finished_count;
+  s.search_jobs = impl_->search_jobs;
+  s.loop_closures = impl_->loop_closures;
+  s.optimizations = impl_->optimizations;
+  return s;
+}
+
+}  // namespace cairn::mapping

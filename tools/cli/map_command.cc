@@ -1,0 +1,209 @@
+// cairn map: offline 2D SLAM of a CARMEN log (FLASER/ROBOTLASER1 + ODOM), writes the trajectory as TUM
+// (one line per input scan, input order) and optionally the map image and a run summary.
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cairn/core/config_error.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/drivers/carmen/carmen_log_reader.h"
+#include "cairn/mapping/evaluation/tum_trajectory.h"
+#include "cairn/mapping/slam2d/map_image_2d.h"
+#include "cairn/mapping/slam2d/slam_2d.h"
+#include "cairn/mapping/slam2d/slam_2d_options.h"
+#include "commands.h"
+
+namespace cairn::cli {
+namespace {
+
+struct MapArguments {
+  std::filesystem::path log;
+  std::filesystem::path profile;
+  std::filesystem::path slam_config;  // empty: <profile dir>/../slam2d/<profile stem>.yaml
+  std::filesystem::path trajectory;
+  std::filesystem::path map_dir;
+  std::optional<bool> lockstep;       // overrides loop_closure.deterministic
+  std::optional<unsigned> threads;    // overrides loop_closure.threads
+  bool no_loop_closure = false;
+  bool quiet = false;
+};
+
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+bool starts_with_mcap_magic(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[5] = {};
+  in.read(magic, sizeof(magic));
+  return in.gcount() == 5 && static_cast<unsigned char>(magic[0]) == 0x89 && std::string(magic + 1, 4) == "MCAP";
+}
+
+std::filesystem::path default_slam_config(const std::filesystem::path& profile) {
+  return profile.parent_path().parent_path() / "slam2d" / (profile.stem().string() + ".yaml");
+}
+
+int run_map(const MapArguments& a) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  if (starts_with_mcap_magic(a.log)) {
+    fmt::print(stderr, "cairn map: {} is an MCAP recording; only 2D CARMEN logs are mapped for now "
+                       "(3D mapping comes with the odometry work)\n", a.log.string());
+    return 2;
+  }
+  const daemon::RobotProfile profile = daemon::load_robot_profile(a.profile);
+  const daemon::SourceOptions* laser = nullptr;
+  for (const daemon::SourceOptions& s : profile.sources) {
+    if (s.device == daemon::DeviceKind::kCarmenLaserLog) laser = &s;
+  }
+  if (laser == nullptr) {
+    fmt::print(stderr, "cairn map: profile {} has no carmen_laser_log source; 3D mapping comes with the odometry work\n",
+               a.profile.string());
+    return 2;
+  }
+  const std::filesystem::path slam_path = a.slam_config.empty() ? default_slam_config(a.profile) : a.slam_config;
+  if (!std::filesystem::exists(slam_path)) {
+    fmt::print(stderr, "cairn map: SLAM parameter file {} not found (give --slam-config)\n", slam_path.string());
+    return 2;
+  }
+  mapping::Slam2dOptions options = mapping::load_slam2d_options(slam_path);
+  if (a.lockstep) options.loop_closure.deterministic = *a.lockstep;
+  if (a.threads) options.loop_closure.threads = *a.threads;
+  if (a.no_loop_closure) options.loop_closure.enabled = false;
+
+  drivers::CarmenLogReaderOptions reader;
+  if (laser->lidar) {
+    reader.parse.range_min_m = static_cast<float>(laser->lidar->min_range_m);
+    reader.parse.flaser_range_max_m = static_cast<float>(laser->lidar->max_range_m);
+    options.local.min_range_m = std::max(options.local.min_range_m, reader.parse.range_min_m);
+  }
+  Result<drivers::CarmenLog> log = drivers::read_carmen_log(a.log.string(), reader);
+  if (!log) {
+    fmt::print(stderr, "cairn map: {}\n", log.error().message);
+    return 1;
+  }
+  if (log->scans.empty()) {
+    fmt::print(stderr, "cairn map: {} holds no laser scans (FLASER / ROBOTLASER1)\n", a.log.string());
+    return 1;
+  }
+  if (!a.quiet) {
+    fmt::print(stderr, "cairn map: {}: {} scans, {} odometry messages; parameters {}\n", a.log.string(),
+               log->scans.size(), log->odometry.size(), slam_path.string());
+  }
+
+  mapping::Slam2d slam(options);
+  const std::size_t n = log->scans.size();
+  std::size_t next_progress = n / 10;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Odometry by file order: the last genuine ODOM line before the scan (the reader has already put
+    // the ODOM line repeating the reference pose aside).
+    const std::size_t before = log->odometry_before_scan[i];
+    const Rigid2d odometry = before == 0 ? Rigid2d::identity() : log->odometry[before - 1].pose;
+    slam.add_scan(log->scans[i].scan, odometry);
+    if (!a.quiet && i + 1 >= next_progress && i + 1 < n) {
+      const mapping::Slam2dStatistics s = slam.statistics();
+      fmt::print(stderr, "  {:5.1f} %  scans {}/{}  submaps {}  loop closures {}  {:.1f} s\n",
+                 100.0 * static_cast<double>(i + 1) / static_cast<double>(n), i + 1, n, s.submaps, s.loop_closures,
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count());
+      next_progress += std::max<std::size_t>(1, n / 10);
+    }
+  }
+  slam.finish();
+
+  const std::vector<Rigid2d> poses = slam.trajectory();
+  mapping::Trajectory2d trajectory;
+  trajectory.reserve(poses.size());
+  for (std::size_t i = 0; i < n; ++i) trajectory.push_back({log->scans[i].scan.stamp, poses[i]});
+  if (Result<void> w = mapping::write_tum_trajectory_file(a.trajectory.string(), mapping::to_trajectory_3d(trajectory));
+      !w) {
+    fmt::print(stderr, "cairn map: {}\n", w.error().message);
+    return 1;
+  }
+  const mapping::Slam2dStatistics s = slam.statistics();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  if (!a.map_dir.empty()) {
+    std::filesystem::create_directories(a.map_dir);
+    const std::vector<mapping::SubmapView2d> submaps = slam.submaps();
+    const mapping::MapImage2d image = mapping::render_map_image(submaps);
+    if (Result<void> w = mapping::write_map_image(image, a.map_dir.string(), "map"); !w) {
+      fmt::print(stderr, "cairn map: {}\n", w.error().message);
+      return 1;
+    }
+    nlohmann::json j;
+    j["log"] = a.log.string();
+    j["profile"] = a.profile.string();
+    j["slam_config"] = slam_path.string();
+    j["scans"] = s.scans;
+    j["matched_scans"] = s.matched_scans;
+    j["scan_nodes"] = s.scan_nodes;
+    j["submaps"] = s.submaps;
+    j["finished_submaps"] = s.finished_submaps;
+    j["search_jobs"] = s.search_jobs;
+    j["loop_closures"] = s.loop_closures;
+    j["optimizations"] = s.optimizations;
+    j["deterministic"] = options.loop_closure.deterministic;
+    j["loop_closure"] = options.loop_closure.enabled;
+    j["wall_time_s"] = wall_s;
+    j["cpu_time_s"] = cpu_seconds();
+    j["peak_rss_mb"] = peak_rss_mb();
+    j["map"] = {{"image", "map.pgm"}, {"width", image.width}, {"height", image.height},
+                {"resolution_m", image.resolution_m}, {"origin_m", {image.origin_x_m, image.origin_y_m}},
+                {"occupied_pixels", image.occupied}, {"free_pixels", image.free}};
+    std::ofstream(a.map_dir / "summary.json") << j.dump(2) << "\n";
+  }
+  fmt::print("mapped {} scans ({} matched, {} nodes): {} submaps, {} loop closures from {} searches, {} optimisations; "
+             "wall {:.2f} s, CPU {:.2f} s, peak RSS {:.1f} MB\n",
+             s.scans, s.matched_scans, s.scan_nodes, s.submaps, s.loop_closures, s.search_jobs, s.optimizations, wall_s,
+             cpu_seconds(), peak_rss_mb());
+  return 0;
+}
+
+}  // namespace
+
+void add_map_command(CLI::App& app, Action& run) {
+  auto* cmd = app.add_subcommand("map", "Map a 2D CARMEN log (plain or .gz) offline: TUM trajectory, map image, summary");
+  auto a = std::make_shared<MapArguments>();
+  cmd->add_option("log", a->log, "CARMEN log (FLASER / ROBOTLASER1 + ODOM), plain or gzip")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--profile", a->profile, "Robot profile with a carmen_laser_log source (e.g. config/profiles/laser-2d.yaml)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--slam-config", a->slam_config,
+                  "SLAM parameters (default: <profile dir>/../slam2d/<profile name>.yaml)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--trajectory", a->trajectory, "Output TUM trajectory: one line per input scan, input order")
+      ->required();
+  cmd->add_option("--map-dir", a->map_dir, "Write map.pgm, map.yaml (map_server form) and summary.json here");
+  cmd->add_option("--lockstep", a->lockstep,
+                  "true: wait for searches and optimisation at every finished submap (reproducible); "
+                  "false: background; default from the SLAM parameters");
+  cmd->add_option("--threads", a->threads, "Constraint-search worker threads (default from the SLAM parameters)")
+      ->check(CLI::Range(1U, 256U));
+  cmd->add_flag("--no-loop-closure", a->no_loop_closure, "Local SLAM only (odometry + scan-to-submap matching)");
+  cmd->add_flag("--quiet", a->quiet, "No progress lines");
+  cmd->footer("The SLAM never reads the FLASER pose fields nor the ODOM line written right after each scan in the\n"
+              "Radish corrected logs (both hold the reference solution). Odometry is associated to scans by file\n"
+              "order. MCAP / 3D input is not mapped yet (3D mapping comes with the odometry work).");
+  cmd->callback([a, &run] { run = [a] { return run_map(*a); }; });
+}
+
+}  // namespace cairn::cli
