@@ -24,6 +24,7 @@ sources:
     serial: {device_path: /dev/ttyUSB0, baud_rate: 921600}
     expected_rate_hz: 200
     queue: {depth: 4096}           # IMU: never_drop by default
+    xsens: {imu_rate_hz: 200}      # configure the MTData2 output at start-up (live only)
     mount:
       translation_m: [0.0, 0.0, 0.20]
 

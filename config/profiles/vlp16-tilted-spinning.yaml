@@ -47,6 +47,7 @@ sources:
     expected_rate_hz: 400          # MTData2 at 400 Hz: ~45 % of 921600 bit/s
     critical: true
     queue: {depth: 8192, overflow: never_drop}
+    xsens: {imu_rate_hz: 400, ack_timeout_s: 0.5, attempts: 3}   # configured at start-up (live only)
     mount:
       translation_m: [0.0, 0.0, 0.20]
       rotation_rpy_deg: [0.0, 0.0, 0.0]

@@ -2,10 +2,13 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -16,16 +19,24 @@
 #include "cairn/core/logging.h"
 #include "cairn/core/object_pool.h"
 #include "cairn/core/packet_pool.h"
+#include "cairn/daemon/dds_outlet.h"
+#include "cairn/daemon/actuator_angle_feed.h"
+#include "cairn/daemon/can_track_encoder_stage.h"
 #include "cairn/daemon/device_source.h"
 #include "cairn/daemon/health_monitor.h"
 #include "cairn/daemon/mapping_stage.h"
+#include "cairn/daemon/measurement_queue.h"
+#include "cairn/daemon/measurement_sink.h"
+#include "cairn/daemon/ouster_stage.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/raw_packet_fanout.h"
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/daemon/recorder_stage.h"
 #include "cairn/daemon/replay_source.h"
 #include "cairn/daemon/sd_notify.h"
+#include "cairn/daemon/ti_mmwave_radar_stage.h"
 #include "cairn/daemon/velodyne_stage.h"
+#include "cairn/daemon/xsens_stage.h"
 
 namespace cairn::daemon {
 namespace {
@@ -39,6 +50,32 @@ constexpr std::size_t kSweepPointCapacity = 400000;  // VLP-32C dual return at 5
 bool is_velodyne(DeviceKind d) {
   return d == DeviceKind::kVelodyneVlp16 || d == DeviceKind::kVelodyneVlp32c || d == DeviceKind::kVelodyneHdl32e;
 }
+
+// The `data` stream of an Ouster source, when it has one and its metadata is configured.
+std::optional<std::uint16_t> ouster_data_stream(const SourceOptions& s, const RawStreamTable& streams) {
+  if (s.device != DeviceKind::kOuster || !s.ouster) return std::nullopt;
+  return streams.find_by_topic("/" + s.name + "/data");
+}
+
+// Which decoder stage a source gets in this build (none: its bytes are only recorded).
+enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar };
+
+DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams) {
+  if (is_velodyne(s.device)) return DecoderKind::kVelodyne;
+  switch (s.device) {
+    case DeviceKind::kOuster: return ouster_data_stream(s, streams) ? DecoderKind::kOuster : DecoderKind::kNone;
+    case DeviceKind::kXsensMti: return DecoderKind::kXsens;
+    case DeviceKind::kCanopenTrackEncoders: return DecoderKind::kCanTracks;
+    case DeviceKind::kTiMmwaveRadar: return DecoderKind::kTiRadar;
+    default: return DecoderKind::kNone;
+  }
+}
+
+template <typename S>
+struct NamedStage {
+  std::string name;  // thread name ("decode.<source>")
+  S* stage = nullptr;
+};
 
 // Slot size per device: the largest payload the device sends, so no packet is truncated.
 std::uint32_t slot_capacity_for(const SourceOptions& s) {
@@ -84,6 +121,7 @@ std::filesystem::path resolve_record_path(const DaemonOptions& o) {
 // Everything one run owns, in construction order (destroyed in reverse).
 struct Pipeline {
   RobotProfile profile;
+  std::unique_ptr<DdsOutlet> dds;  // profile.dds.enabled; declared early: stages point at it
   std::unique_ptr<RawStreamTable> streams;
   std::vector<std::unique_ptr<PacketPool>> pools;        // per source
   std::vector<std::unique_ptr<RawPacketFanout>> fanouts;  // per source
@@ -92,7 +130,20 @@ struct Pipeline {
   std::unique_ptr<ObjectPool<LidarSweep>> sweeps;
   BoundedQueue* sweep_queue = nullptr;
   std::vector<std::unique_ptr<StageThread>> decoders;
-  std::vector<VelodyneStage*> velodyne_stages;
+  std::vector<NamedStage<VelodyneStage>> velodyne_stages;
+  std::vector<NamedStage<OusterStage>> ouster_stages;
+  std::vector<NamedStage<XsensStage>> xsens_stages;
+  std::vector<NamedStage<CanTrackEncoderStage>> can_stages;
+  std::vector<NamedStage<TiMmwaveRadarStage>> radar_stages;
+  std::vector<std::unique_ptr<MeasurementQueue<Stamped<ImuSample>>>> imu_queues;
+  std::vector<std::unique_ptr<MeasurementQueue<Stamped<TrackEncoderSample>>>> track_queues;
+  std::vector<std::unique_ptr<MeasurementQueue<Stamped<RadarDetections>>>> radar_queues;
+  std::unique_ptr<StageThread> measurements;
+  MeasurementSink* measurement_sink = nullptr;
+  // Actuated lidar mounts that take their angle from another source, keyed by that source's name.
+  // can_encoder feeds are filled by the CAN stage of that source; gpio_index_pulse feeds wait for the
+  // GPIO edge decoder (drivers/gpio), which connects with push_index_pulse(GpioEdge).
+  std::map<std::string, std::unique_ptr<ActuatorAngleFeed>> angle_feeds;
   std::unique_ptr<StageThread> mapping;
   MappingStage* mapping_stage = nullptr;
   std::unique_ptr<StageThread> recorder;
@@ -126,6 +177,7 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
   const bool replaying = o.replay.has_value();
   const bool back_pressure = replaying && (o.rate <= 0.0 || o.lockstep);
   p.streams = std::make_unique<RawStreamTable>(p.profile);
+  if (p.profile.dds.enabled) p.dds = std::make_unique<DdsOutlet>(p.profile, o.dds_log.value_or(std::filesystem::path()));
   const std::size_t n = p.profile.sources.size();
 
   // Stages first (their wake signals are the queues' consumers).
@@ -135,13 +187,26 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     return s;
   });
   bool any_lidar = false;
-  for (const SourceOptions& s : p.profile.sources) any_lidar = any_lidar || is_velodyne(s.device);
+  bool any_measurements = false;
+  for (const SourceOptions& s : p.profile.sources) {
+    const DecoderKind k = decoder_for(s, *p.streams);
+    any_lidar = any_lidar || k == DecoderKind::kVelodyne || k == DecoderKind::kOuster;
+    any_measurements = any_measurements || k == DecoderKind::kXsens || k == DecoderKind::kCanTracks ||
+                       k == DecoderKind::kTiRadar;
+    if (s.device == DeviceKind::kOuster && !s.ouster) {
+      for (const UdpStreamOptions& stream : s.udp.streams) {
+        if (stream.name == "data") {
+          logger("daemon")->warn("source '{}' has no ouster.metadata_path: its packets are recorded, not decoded", s.name);
+        }
+      }
+    }
+  }
   const bool record = !record_path.empty();
   const RealtimeOptions& rt = p.profile.realtime;
 
   for (std::size_t i = 0; i < n; ++i) {
     const SourceOptions& s = p.profile.sources[i];
-    const std::uint32_t consumers = (record ? 1 : 0) + (is_velodyne(s.device) ? 1 : 0);
+    const std::uint32_t consumers = (record ? 1 : 0) + (decoder_for(s, *p.streams) != DecoderKind::kNone ? 1 : 0);
     p.pools.push_back(std::make_unique<PacketPool>(s.name, slot_count_for(s, s.queue.depth * consumers),
                                                    slot_capacity_for(s)));
     p.fanouts.push_back(std::make_unique<RawPacketFanout>(*p.pools.back()));
@@ -157,19 +222,99 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     auto stage = std::make_unique<MappingStage>(p.profile.mapping, *p.sweep_queue, *p.sweeps,
                                                 o.write_map ? o.output_dir / "map.ply" : std::filesystem::path());
     p.mapping_stage = stage.get();
+    if (p.dds) stage->set_observer(p.dds.get());
     p.mapping->set_stage(std::move(stage));
   }
 
+  // The consumer of IMU, encoder and radar measurements until odometry exists.
+  if (any_measurements) {
+    p.measurements = std::make_unique<StageThread>("measurements", rt.enabled ? rt.stage_priority - 5 : 0);
+    auto sink = std::make_unique<MeasurementSink>();
+    p.measurement_sink = sink.get();
+    p.measurements->set_stage(std::move(sink));
+  }
+
+  // Angle feeds of actuated mounts whose angle comes from another source.
+  const std::map<std::string, const ActuatorEncoderOptions*> actuator_encoders = [&p] {
+    std::map<std::string, const ActuatorEncoderOptions*> m;
+    for (const SourceOptions& s : p.profile.sources) {
+      if (!s.actuated_mount || s.actuated_mount->angle_source == "constant_speed") continue;
+      p.angle_feeds[s.actuated_mount->index_source] = std::make_unique<ActuatorAngleFeed>();
+      if (s.actuated_mount->encoder) m[s.actuated_mount->index_source] = &*s.actuated_mount->encoder;
+    }
+    return m;
+  }();
+  const auto feed_of = [&p](const std::string& name) -> ActuatorAngleFeed* {
+    const auto it = p.angle_feeds.find(name);
+    return it == p.angle_feeds.end() ? nullptr : it->second.get();
+  };
+
   for (std::size_t i = 0; i < n; ++i) {
     const SourceOptions& s = p.profile.sources[i];
-    if (!is_velodyne(s.device)) continue;
-    auto thread = std::make_unique<StageThread>("decode." + s.name, rt.enabled ? rt.stage_priority : 0);
+    const DecoderKind kind = decoder_for(s, *p.streams);
+    if (kind == DecoderKind::kNone) continue;
+    const std::string name = "decode." + s.name;
+    auto thread = std::make_unique<StageThread>(name, rt.enabled ? rt.stage_priority : 0);
     BoundedQueue& q = p.make_queue(s.name + "->decode", s.queue.depth, to_queue_policy(s.queue.overflow),
                                    &thread->wake_signal());
-    auto stage = std::make_unique<VelodyneStage>(s, static_cast<std::uint32_t>(i), q, *p.pools[i],
-                                                 *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources);
-    p.velodyne_stages.push_back(stage.get());
-    thread->set_stage(std::move(stage));
+    const auto index = static_cast<std::uint32_t>(i);
+    const auto measurement_queue = [&]() -> BoundedQueue& {
+      return p.make_queue(s.name + "->measurements", std::min<std::uint32_t>(s.queue.depth, 8192),
+                          to_queue_policy(s.queue.overflow), &p.measurements->wake_signal());
+    };
+    switch (kind) {
+      case DecoderKind::kVelodyne: {
+        ActuatorAngleFeed* feed = s.actuated_mount ? feed_of(s.actuated_mount->index_source) : nullptr;
+        auto stage = std::make_unique<VelodyneStage>(s, index, q, *p.pools[i], *p.sweeps, *p.sweep_queue,
+                                                     back_pressure, p.stop_sources, feed);
+        p.velodyne_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kOuster: {
+        auto stage = std::make_unique<OusterStage>(s, index, *ouster_data_stream(s, *p.streams), q, *p.pools[i],
+                                                   *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources);
+        p.ouster_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kXsens: {
+        p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
+        p.measurement_sink->add_imu(s.name, *p.imu_queues.back());
+        auto stage = std::make_unique<XsensStage>(s, q, *p.pools[i], *p.imu_queues.back(), back_pressure, p.stop_sources);
+        p.xsens_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kCanTracks: {
+        p.track_queues.push_back(
+            std::make_unique<MeasurementQueue<Stamped<TrackEncoderSample>>>(measurement_queue()));
+        p.measurement_sink->add_track_encoders(s.name, *p.track_queues.back());
+        const auto encoder = actuator_encoders.find(s.name);
+        auto stage = std::make_unique<CanTrackEncoderStage>(
+            s, q, *p.pools[i], *p.track_queues.back(), back_pressure, p.stop_sources, !replaying,
+            encoder == actuator_encoders.end() ? nullptr : encoder->second,
+            encoder == actuator_encoders.end() ? nullptr : feed_of(s.name));
+        p.can_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kTiRadar: {
+        p.radar_queues.push_back(std::make_unique<MeasurementQueue<Stamped<RadarDetections>>>(
+            measurement_queue(), [] {
+              Stamped<RadarDetections> d;
+              d.value.detections.reserve(256);
+              return d;
+            }));
+        p.measurement_sink->add_radar(s.name, *p.radar_queues.back());
+        auto stage =
+            std::make_unique<TiMmwaveRadarStage>(s, q, *p.pools[i], *p.radar_queues.back(), back_pressure, p.stop_sources);
+        p.radar_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kNone: break;
+    }
     p.fanouts[i]->add_consumer(q);
     p.decoders.push_back(std::move(thread));
   }
@@ -224,7 +369,9 @@ std::vector<StageMetrics*> all_threads(Pipeline& p) {
   for (auto& s : p.live_sources) t.push_back(&s->metrics());
   for (auto& d : p.decoders) t.push_back(&d->metrics());
   if (p.mapping) t.push_back(&p.mapping->metrics());
+  if (p.measurements) t.push_back(&p.measurements->metrics());
   if (p.recorder) t.push_back(&p.recorder->metrics());
+  if (p.dds) t.push_back(&p.dds->metrics());
   return t;
 }
 
@@ -243,15 +390,81 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
         {"receive_errors", c.receive_errors.load()},
         {"pool_exhausted", c.pool_exhausted.load()}};
   }
-  for (std::size_t k = 0; k < p.velodyne_stages.size(); ++k) {
-    const LidarStageStats s = p.velodyne_stages[k]->stats();
-    nlohmann::json reasons = nlohmann::json::object();
-    for (const auto& [reason, count] : s.errors_by_reason) reasons[reason] = count;
-    j["lidar"][p.decoders[k]->metrics().name] = {
+  const auto reasons_json = [](const std::map<std::string, std::uint64_t>& reasons) {
+    nlohmann::json r = nlohmann::json::object();
+    for (const auto& [reason, count] : reasons) r[reason] = count;
+    return r;
+  };
+  const auto clock_json = [](double offset_ns, double drift_ppm, std::uint64_t resets, std::uint64_t outliers) {
+    return nlohmann::json{{"offset_s", offset_ns * 1e-9}, {"drift_ppm", drift_ppm}, {"resets", resets},
+                          {"outliers", outliers}};
+  };
+  for (const auto& [name, stage] : p.velodyne_stages) {
+    const LidarStageStats s = stage->stats();
+    nlohmann::json l = {
         {"packets", s.packets},       {"position_packets", s.position_packets}, {"points", s.points},
         {"points_kept", s.points_kept}, {"sweeps", s.sweeps},                   {"sweeps_dropped", s.sweeps_dropped},
-        {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons},
-        {"return_mode_byte", s.last_return_mode}, {"product_id_byte", s.last_product_id}};
+        {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
+        {"return_mode_byte", s.last_return_mode}, {"product_id_byte", s.last_product_id},
+        {"clock", clock_json(s.clock_offset_ns, s.clock_drift_ppm, s.clock_resets, s.clock_outliers)}};
+    if (s.actuated) {
+      l["actuated"] = {{"points_without_angle", s.points_without_angle},
+                       {"index_pulses_accepted", s.angle_pulses_accepted},
+                       {"index_pulses_rejected", s.angle_pulses_rejected},
+                       {"encoder_samples", s.angle_encoder_samples},
+                       {"encoder_rejected", s.angle_encoder_rejected},
+                       {"period_s", s.actuator_period_s}};
+    }
+    j["lidar"][name] = std::move(l);
+  }
+  for (const auto& [name, stage] : p.ouster_stages) {
+    const OusterStageStats s = stage->stats();
+    j["lidar"][name] = {{"packets", s.packets}, {"other_packets", s.other_packets}, {"frames", s.frames},
+                        {"incomplete_frames", s.incomplete_frames}, {"points", s.points},
+                        {"points_kept", s.points_kept}, {"sweeps", s.sweeps}, {"sweeps_dropped", s.sweeps_dropped},
+                        {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
+                        {"clock", clock_json(s.clock_offset_ns, s.clock_drift_ppm, s.clock_resets, s.clock_outliers)}};
+  }
+  for (const auto& [name, stage] : p.xsens_stages) {
+    const XsensStageStats s = stage->stats();
+    j["imu"][name] = {{"chunks", s.chunks}, {"bytes", s.bytes}, {"frames", s.frames}, {"mtdata2", s.mtdata2},
+                      {"other_frames", s.other_frames}, {"skipped_bytes", s.skipped_bytes},
+                      {"unknown_packets", s.unknown_packets}, {"without_imu", s.without_imu},
+                      {"samples", s.imu_samples}, {"samples_lost", s.imu_samples_lost},
+                      {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
+                      {"clock", clock_json(s.clock_offset_ns, s.clock_drift_ppm, s.clock_resets, s.clock_outliers)}};
+  }
+  for (const auto& [name, stage] : p.can_stages) {
+    const CanTrackEncoderStageStats s = stage->stats();
+    nlohmann::json nodes = nlohmann::json::array();
+    for (const CanNodeStats& node : s.nodes) {
+      nodes.push_back({{"node_id", node.node_id}, {"state", node.state}, {"health", node.health},
+                       {"heartbeats", node.heartbeats}, {"timeouts", node.timeouts}});
+    }
+    j["track_encoders"][name] = {
+        {"frames", s.frames}, {"signal_frames", s.signal_frames}, {"sync_frames", s.sync_frames},
+        {"heartbeat_frames", s.heartbeat_frames}, {"ignored_frames", s.ignored_frames}, {"unpaired", s.unpaired},
+        {"samples", s.samples}, {"samples_lost", s.samples_lost}, {"actuator_angles", s.actuator_angles},
+        {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
+        {"all_operational", s.all_operational}, {"nodes", nodes}};
+  }
+  for (const auto& [name, stage] : p.radar_stages) {
+    const RadarStageStats s = stage->stats();
+    j["radar"][name] = {{"chunks", s.chunks}, {"bytes", s.bytes}, {"frames", s.frames}, {"detections", s.detections},
+                        {"frames_lost", s.frames_lost}, {"garbage_bytes", s.garbage_bytes},
+                        {"truncated_frames", s.truncated_frames}, {"missed_frames", s.missed_frames},
+                        {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)}};
+  }
+  if (p.measurement_sink) {
+    for (const MeasurementStreamStats& m : p.measurement_sink->stats()) {
+      const bool any = m.samples > 0;
+      j["measurements"][m.name] = {
+          {"kind", m.kind}, {"samples", m.samples}, {"device_clock_samples", m.device_clock_samples},
+          {"span_s", any ? (m.last_time - m.first_time).to_seconds() : 0.0},
+          {"rate_hz", any && m.last_time > m.first_time
+                          ? static_cast<double>(m.samples - 1) / (m.last_time - m.first_time).to_seconds()
+                          : 0.0}};
+    }
   }
   if (p.mapping_stage) {
     const MappingStats m = p.mapping_stage->stats();
@@ -268,6 +481,13 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
     const QueueStats s = q->stats();
     j["queues"][q->name()] = {{"policy", to_string(q->policy())}, {"pushed", s.pushed}, {"dropped", s.dropped}};
   }
+  if (p.dds) {
+    const DdsOutletStats d = p.dds->stats();
+    j["dds"] = {{"sweeps_offered", d.sweeps_offered}, {"sweeps_published", d.sweeps_published},
+                {"maps_published", d.maps_published}, {"status_published", d.status_published},
+                {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
+                {"write_errors", d.write_errors}};
+  }
   if (!p.unavailable_sources.empty()) j["unavailable_sources"] = p.unavailable_sources;
   return j;
 }
@@ -281,12 +501,29 @@ void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Durat
   }
   if (s.contains("lidar")) {
     for (const auto& [name, l] : s["lidar"].items()) {
+      if (!l.contains("return_mode_byte")) {  // Ouster
+        fmt::print("  {:<17} decoded {} packets, {} frames ({} incomplete), {} points ({} in range), {} sweeps, "
+                   "{} decode errors\n",
+                   name, l["packets"].get<std::uint64_t>(), l["frames"].get<std::uint64_t>(),
+                   l["incomplete_frames"].get<std::uint64_t>(), l["points"].get<std::uint64_t>(),
+                   l["points_kept"].get<std::uint64_t>(), l["sweeps"].get<std::uint64_t>(),
+                   l["decode_errors"].get<std::uint64_t>());
+        continue;
+      }
       fmt::print("  {:<17} decoded {} packets ({} position), {} points ({} in range), {} sweeps, {} decode errors, "
                  "return mode 0x{:02x}, product 0x{:02x}\n",
                  name, l["packets"].get<std::uint64_t>(), l["position_packets"].get<std::uint64_t>(),
                  l["points"].get<std::uint64_t>(), l["points_kept"].get<std::uint64_t>(), l["sweeps"].get<std::uint64_t>(),
                  l["decode_errors"].get<std::uint64_t>(), l["return_mode_byte"].get<std::uint32_t>(),
                  l["product_id_byte"].get<std::uint32_t>());
+    }
+  }
+  for (const char* section : {"imu", "track_encoders", "radar"}) {
+    if (!s.contains(section)) continue;
+    for (const auto& [name, d] : s[section].items()) {
+      const std::uint64_t count = d.contains("samples") ? d["samples"].get<std::uint64_t>() : d["frames"].get<std::uint64_t>();
+      fmt::print("  {:<17} {} {} {}, {} decode errors\n", name, count, section,
+                 d.contains("samples") ? "samples" : "frames", d["decode_errors"].get<std::uint64_t>());
     }
   }
   if (s.contains("map")) {
@@ -346,8 +583,10 @@ int run_daemon(const DaemonOptions& options) {
 
   const Time started = monotonic_now();
   const StallInjection* stall = options.stall ? &*options.stall : nullptr;
+  if (p.dds) p.dds->start();
   if (p.recorder) p.recorder->start(stall);
   if (p.mapping) p.mapping->start(stall);
+  if (p.measurements) p.measurements->start(stall);
   for (auto& d : p.decoders) d->start(stall);
   for (auto& s : p.live_sources) s->start(p.stop_sources);
   if (p.replay) p.replay->start(p.stop_sources);
@@ -385,6 +624,7 @@ int run_daemon(const DaemonOptions& options) {
     if (now < next_health) continue;
     next_health = now + health_period;
     last = health.sample(now);
+    if (p.dds) p.dds->offer_status(last);
     (void)notifier.status(last.one_line());
     // A stalled thread stops the pet, so systemd restarts the process. A silent sensor does not: a
     // restart would not bring it back and would lose the map.
@@ -414,10 +654,15 @@ int run_daemon(const DaemonOptions& options) {
     p.mapping->close_inputs();
     p.mapping->join();
   }
+  if (p.measurements) {
+    p.measurements->close_inputs();
+    p.measurements->join();
+  }
   if (p.recorder) {
     p.recorder->close_inputs();
     p.recorder->join();
   }
+  if (p.dds) p.dds->stop();  // after the stages: publishes the final map
   const Time stopped = monotonic_now();
   last = health.sample(stopped);
 

@@ -29,6 +29,9 @@ void DaemonCommandLine::add_to(CLI::App& app, bool replay_required) {
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-map", options.write_map, "Do not write map.ply");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")->capture_default_str();
+  app.add_option("--dds-log", options.dds_log,
+                 "Write one JSON line per sample the DDS outlet publishes (key fields, CRC-32 of bulk data)")
+      ->group("");
   app.add_option("--inject-stall", stall,
                  "Test hook: STAGE:SECONDS makes that thread stop its heartbeat after SECONDS (watchdog tests)")
       ->group("");

@@ -3,9 +3,13 @@
 #include <stdexcept>
 
 #include "cairn/core/logging.h"
+#include "cairn/daemon/camera_gpio_sources.h"
 #include "cairn/daemon/realtime.h"
+#include "cairn/drivers/transport/can_socket.h"
 #include "cairn/drivers/transport/serial_port.h"
 #include "cairn/drivers/transport/udp_receiver_set.h"
+#include "cairn/drivers/xsens/xsens_configurator.h"
+#include "cairn/drivers/xsens/xsens_mtdata2.h"
 
 namespace cairn::daemon {
 namespace {
@@ -73,7 +77,9 @@ class SerialDeviceSource final : public DeviceSource {
  public:
   SerialDeviceSource(const SourceOptions& options, std::vector<std::uint16_t> stream_ids, RawPacketFanout& fanout,
                      SourceCounters& counters, int realtime_priority)
-      : DeviceSource(options, std::move(stream_ids), fanout, counters, realtime_priority), port_(open_port(options)) {}
+      : DeviceSource(options, std::move(stream_ids), fanout, counters, realtime_priority), port_(open_port(options)) {
+    if (options.device == DeviceKind::kXsensMti && options.xsens.imu_rate_hz > 0) configure_xsens(port_, options);
+  }
 
  private:
   static drivers::SerialPort open_port(const SourceOptions& options) {
@@ -113,7 +119,85 @@ class SerialDeviceSource final : public DeviceSource {
 
   drivers::SerialPort port_;
 };
+
+class CanDeviceSource final : public DeviceSource {
+ public:
+  CanDeviceSource(const SourceOptions& options, std::vector<std::uint16_t> stream_ids, RawPacketFanout& fanout,
+                  SourceCounters& counters, int realtime_priority)
+      : DeviceSource(options, std::move(stream_ids), fanout, counters, realtime_priority), socket_(open_socket(options)) {}
+
+ private:
+  static drivers::CanSocket open_socket(const SourceOptions& options) {
+    drivers::CanSocketOptions o;
+    o.interface_name = options.can.interface_name;
+    o.fd_frames = options.can.fd_frames;
+    try {
+      return drivers::CanSocket(o);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("source '" + options.name + "': SocketCAN not available: " + e.what());
+    }
+  }
+
+  void run(const std::atomic<bool>& stop) override {
+    PacketPool& pool = fanout_.pool();
+    while (!stop.load(std::memory_order_relaxed)) {
+      metrics_.beat(monotonic_now());
+      const std::uint32_t handle = pool.acquire().value_or(PacketPool::kNil);
+      if (handle == PacketPool::kNil) {
+        // Encoder frames are never dropped here: wait for the consumers to return a slot (the kernel
+        // socket buffer holds the frames meanwhile).
+        counters_.pool_exhausted.fetch_add(1, std::memory_order_relaxed);
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+        continue;
+      }
+      const drivers::ReceiveResult r = socket_.receive(pool.writable(handle), kReceiveTimeout);
+      if (r.status == drivers::ReceiveStatus::kTruncated) counters_.truncated.fetch_add(1, std::memory_order_relaxed);
+      if (!r.ok()) {
+        if (!r.timed_out()) counters_.receive_errors.fetch_add(1, std::memory_order_relaxed);
+        pool.publish(handle, 1);
+        pool.release(handle);
+        if (r.status == drivers::ReceiveStatus::kDisconnected) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        continue;
+      }
+      deliver(handle, stream_ids_[0], r.receive_time, r.bytes, stop);
+    }
+  }
+
+  drivers::CanSocket socket_;
+};
 }  // namespace
+
+std::vector<drivers::XsensOutputEntry> xsens_imu_output_configuration(std::uint16_t imu_rate_hz) {
+  using drivers::XsensDataId;
+  const auto entry = [](XsensDataId id, std::uint16_t rate) {
+    return drivers::XsensOutputEntry{static_cast<std::uint16_t>(id), rate};
+  };
+  return {entry(XsensDataId::kPacketCounter, drivers::kXsensRateEveryMessage),
+          entry(XsensDataId::kSampleTimeFine, drivers::kXsensRateEveryMessage),
+          entry(XsensDataId::kQuaternion, imu_rate_hz),
+          entry(XsensDataId::kAcceleration, imu_rate_hz),
+          entry(XsensDataId::kRateOfTurn, imu_rate_hz),
+          entry(XsensDataId::kStatusWord, imu_rate_hz)};
+}
+
+drivers::XsensConfigurationReport configure_xsens(drivers::SerialPort& port, const SourceOptions& options) {
+  drivers::SerialPortByteStream stream(port);
+  drivers::XsensConfiguratorOptions o;
+  o.ack_timeout = Duration::seconds(options.xsens.ack_timeout_s);
+  o.attempts = options.xsens.attempts;
+  drivers::XsensConfigurator configurator(stream, o);
+  const std::vector<drivers::XsensOutputEntry> outputs = xsens_imu_output_configuration(options.xsens.imu_rate_hz);
+  auto report = configurator.configure(outputs);
+  if (!report) {
+    throw std::runtime_error("source '" + options.name + "': Xsens configuration on " + options.serial.device_path +
+                             " failed: " + report.error().message);
+  }
+  logger("daemon")->info("source '{}': Xsens configured for {} Hz IMU output ({} / {} / {} sends, {} frames discarded)",
+                         options.name, options.xsens.imu_rate_hz, report->go_to_config_sends,
+                         report->set_output_configuration_sends, report->go_to_measurement_sends,
+                         report->frames_discarded);
+  return *report;
+}
 
 DeviceSource::DeviceSource(const SourceOptions& options, std::vector<std::uint16_t> stream_ids,
                            RawPacketFanout& fanout, SourceCounters& counters, int realtime_priority)
@@ -167,10 +251,11 @@ std::unique_ptr<DeviceSource> open_device_source(const SourceOptions& options, s
     case TransportKind::kSerial:
       return std::make_unique<SerialDeviceSource>(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kCan:
+      return std::make_unique<CanDeviceSource>(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kV4l2:
+      return make_v4l2_device_source(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kGpio:
-      throw std::runtime_error("source '" + options.name + "': live " + to_string(options.transport) +
-                               " transport is not in this build yet (drivers issue); it can be replayed");
+      return make_gpio_device_source(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kReplayOnly:
       throw std::runtime_error("source '" + options.name + "' is replay-only; run with --replay FILE");
   }

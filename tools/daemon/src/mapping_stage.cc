@@ -36,6 +36,11 @@ bool MappingStage::poll_once(StageMetrics& metrics) {
   points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
   points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
   voxels_.store(accumulator_.size(), std::memory_order_relaxed);
+  if (observer_ != nullptr) {
+    last_frame_time_ = sweep.cloud.frame_time;
+    observer_->on_sweep(sweep);
+    if (observer_->map_wanted(popped)) observer_->on_map(accumulator_, last_frame_time_);
+  }
   sweeps_.release(*handle);
   input_.complete();
   metrics.processed.fetch_add(1, std::memory_order_relaxed);
@@ -45,6 +50,7 @@ bool MappingStage::poll_once(StageMetrics& metrics) {
 
 void MappingStage::finish() {
   memory_bytes_.store(accumulator_.stats().memory_bytes, std::memory_order_relaxed);
+  if (observer_ != nullptr && accumulator_.size() > 0) observer_->on_map(accumulator_, last_frame_time_);  // final map
   if (map_path_.empty()) return;
   try {
     mapping::write_ply_binary(map_path_, accumulator_);

@@ -229,6 +229,23 @@ GpioTransportOptions read_gpio(ConfigMap map) {
   return gpio;
 }
 
+ActuatorEncoderOptions read_actuator_encoder(ConfigMap map) {
+  ActuatorEncoderOptions encoder;
+  drivers::CanSignalSpec& signal = encoder.signal;
+  signal.extended = map.optional<bool>("extended", signal.extended);
+  signal.can_id = map.required<std::uint32_t>("id", {0, signal.extended ? 0x1FFFFFFFU : 0x7FFU});
+  signal.offset_bytes = map.required<std::uint8_t>("offset_bytes", {0, 63});
+  signal.length_bytes = map.optional<std::uint8_t>("length_bytes", signal.length_bytes, {1, 8});
+  if (signal.offset_bytes + signal.length_bytes > 64) map.fail_at("length_bytes", "signal ends beyond byte 63");
+  signal.byte_order = map.optional_enum<drivers::ByteOrder>(
+      "byte_order", drivers::ByteOrder::kLittleEndian,
+      {{"little", drivers::ByteOrder::kLittleEndian}, {"big", drivers::ByteOrder::kBigEndian}});
+  signal.is_signed = map.optional<bool>("signed", false);
+  signal.counter_wrap = false;
+  encoder.counts_per_turn = map.required<double>("counts_per_turn", {0.0, 1.0e12, true});
+  return encoder;
+}
+
 ActuatedMountOptions read_actuated_mount(ConfigMap map) {
   ActuatedMountOptions mount;
   mount.tilt_deg = map.optional<double>("tilt_deg", mount.tilt_deg, {0.0, 90.0});
@@ -249,6 +266,15 @@ ActuatedMountOptions read_actuated_mount(ConfigMap map) {
                 "0.5 (a sweep per half turn) or 1 (a sweep per full turn)");
   }
   if (std::optional<ConfigMap> actuator = map.optional_map("actuator")) mount.T_base_actuator = read_pose(*actuator);
+  if (std::optional<ConfigMap> encoder = map.optional_map("encoder")) {
+    if (mount.angle_source != "can_encoder") {
+      map.fail_at("encoder", "encoder applies only to angle_source: can_encoder", "no encoder, or angle_source: can_encoder");
+    }
+    mount.encoder = read_actuator_encoder(*encoder);
+  } else if (mount.angle_source == "can_encoder") {
+    map.fail("actuated_mount with angle_source: can_encoder (" + map.path() + ") has no encoder",
+             "encoder: {id: 0x1A1, offset_bytes: 0, length_bytes: 2, signed: false, counts_per_turn: 4096}");
+  }
   return mount;
 }
 
@@ -378,6 +404,37 @@ SourceOptions read_source(ConfigMap& map, SourceNodes& nodes) {
     source.lidar = read_lidar(*lidar);
   } else if (has_lidar_data(source)) {
     source.lidar = LidarOptions{};
+  }
+
+  if (std::optional<ConfigMap> ouster = map.optional_map("ouster")) {
+    if (source.device != DeviceKind::kOuster || !has_lidar_data(source)) {
+      throw ConfigError(map.key_mark("ouster"), "ouster options on source " + quote(source.name) +
+                                                    ", which is not an ouster source with a data stream",
+                        "ouster only on ouster sources with a data stream");
+    }
+    OusterSourceOptions o;
+    o.metadata_path = ouster->required<std::string>("metadata_path");
+    if (o.metadata_path.empty()) ouster->fail_at("metadata_path", "empty metadata_path", "the sensor metadata JSON file");
+    source.ouster = std::move(o);
+  }
+  if (std::optional<ConfigMap> xsens = map.optional_map("xsens")) {
+    if (source.device != DeviceKind::kXsensMti) {
+      throw ConfigError(map.key_mark("xsens"), "xsens options on source " + quote(source.name) + ", which is a " +
+                                                   to_string(source.device) + " source",
+                        "xsens only on xsens_mti sources");
+    }
+    XsensSourceOptions& x = source.xsens;
+    x.imu_rate_hz = xsens->optional<std::uint16_t>("imu_rate_hz", x.imu_rate_hz, {0, 2000});
+    x.ack_timeout_s = xsens->optional<double>("ack_timeout_s", x.ack_timeout_s, {0.0, 10.0, true});
+    x.attempts = xsens->optional<std::int32_t>("attempts", x.attempts, {1, 20});
+  }
+  if (std::optional<ConfigMap> tracks = map.optional_map("track_encoders")) {
+    if (source.device != DeviceKind::kCanopenTrackEncoders) {
+      throw ConfigError(map.key_mark("track_encoders"), "track_encoders on source " + quote(source.name) +
+                                                            ", which is a " + to_string(source.device) + " source",
+                        "track_encoders only on canopen_track_encoders sources");
+    }
+    source.track_encoders = drivers::read_track_encoder_config(*tracks);
   }
   return source;
 }
@@ -524,8 +581,33 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     m.max_points = map->optional<std::uint32_t>("max_points", m.max_points, {1, 4000000000U});
   }
 
+  if (std::optional<ConfigMap> map = root.optional_map("dds")) {
+    DdsOptions& d = profile.dds;
+    d.enabled = map->optional<bool>("enabled", d.enabled);
+    d.domain_id = map->optional<std::uint32_t>("domain_id", d.domain_id, {0, 232});
+    const std::string config_file = map->optional<std::string>("config_file", "");
+    if (!config_file.empty()) {
+      const std::filesystem::path f(config_file);
+      d.config_file = f.is_absolute() ? f : path.parent_path() / f;
+      if (!std::filesystem::is_regular_file(d.config_file)) {
+        map->fail_at("config_file", "no such file " + quote(d.config_file.string()), "a Cyclone DDS XML file");
+      }
+    }
+    d.enclave = map->optional<std::string>("enclave", d.enclave);
+    d.points_max_rate_hz = map->optional<double>("points_max_rate_hz", d.points_max_rate_hz, {0.0, 1000.0});
+    d.map_points_period_s = map->optional<double>("map_points_period_s", d.map_points_period_s, {0.0, 3600.0});
+    d.status_period_s = map->optional<double>("status_period_s", d.status_period_s, {0.0, 3600.0});
+    d.tf_static = map->optional<bool>("tf_static", d.tf_static);
+    d.commands = map->optional<bool>("commands", d.commands);
+  }
+
   root.finish();
   check_cross_fields(profile, nodes);
+  for (SourceOptions& source : profile.sources) {
+    if (source.ouster && source.ouster->metadata_path.is_relative()) {
+      source.ouster->metadata_path = path.parent_path() / source.ouster->metadata_path;
+    }
+  }
   return profile;
 }
 

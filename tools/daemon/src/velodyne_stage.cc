@@ -1,7 +1,14 @@
 #include "cairn/daemon/velodyne_stage.h"
 
-#include <mutex>
+#include <numbers>
+#include <optional>
 
+#include "cairn/core/device_clock_model.h"
+#include "cairn/daemon/packet_input.h"
+#include "cairn/daemon/reason_counters.h"
+#include "cairn/daemon/sweep_output.h"
+#include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
+#include "cairn/drivers/velodyne/actuator_angle_model.h"
 #include "cairn/drivers/velodyne/sweep_assembler.h"
 #include "cairn/drivers/velodyne/velodyne_packet_decoder.h"
 #include "cairn/drivers/velodyne/velodyne_position_packet.h"
@@ -42,60 +49,110 @@ drivers::SweepAssemblerOptions sweep_options(const SourceOptions& source) {
   }
   return o;
 }
+
+// A VLP-32C gives ~1.2 M points/s in dual return; size the actuated sweep for the slowest turn.
+std::size_t actuated_capacity(const ActuatedMountOptions& mount) {
+  const double seconds = mount.sweep_turns / mount.nominal_rate_hz;
+  return static_cast<std::size_t>(std::min(4.0e6, 320000.0 * seconds * 1.3));
+}
+
+drivers::ActuatedSweepAssemblerOptions actuated_options(const SourceOptions& source) {
+  drivers::ActuatedSweepAssemblerOptions o;
+  o.base_from_actuator = source.actuated_mount->T_base_actuator;
+  o.base_from_sensor_at_zero = source.T_base_sensor;
+  o.sweep_turns = source.actuated_mount->sweep_turns;
+  o.capacity_points = actuated_capacity(*source.actuated_mount);
+  return o;
+}
+
+drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mount) {
+  drivers::ActuatorAngleModelOptions o;
+  o.nominal_rate_hz = mount.nominal_rate_hz;
+  return o;
+}
+
+struct Actuated {
+  explicit Actuated(const SourceOptions& s)
+      : mount(*s.actuated_mount), assembler(actuated_options(s)), angles(angle_options(*s.actuated_mount)) {}
+  const ActuatedMountOptions& mount;
+  drivers::ActuatedSweepAssembler assembler;
+  drivers::ActuatorAngleModel angles;
+  std::optional<Time> start;  // constant_speed: θ = 0 here
+};
 }  // namespace
+
+const char* to_string(VelodyneErrorReason reason) {
+  switch (reason) {
+    case VelodyneErrorReason::kPositionPacket: return "position_packet_rejected";
+    case VelodyneErrorReason::kUnexpectedSize: return "unexpected_packet_size";
+    case VelodyneErrorReason::kDataPacket: return "data_packet_rejected";
+  }
+  return "unknown";
+}
 
 struct VelodyneStage::Impl {
   Impl(const SourceOptions& s, std::uint32_t index, BoundedQueue& in, PacketPool& p, ObjectPool<LidarSweep>& sw,
-       BoundedQueue& out, bool bp, const std::atomic<bool>& st)
+       BoundedQueue& out, bool bp, const std::atomic<bool>& st, ActuatorAngleFeed* feed)
       : source(s),
-        source_index(index),
         input(in),
         pool(p),
-        sweeps(sw),
-        output(out),
-        back_pressure(bp),
-        stop(st),
+        output(sw, out, bp, st, index),
         decoder(drivers::VelodyneCalibration::builtin(model_of(s.device)), decoder_options(s)),
         assembler(sweep_options(s)),
-        clock(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap) {
+        unwrap(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
+        angle_feed(feed) {
     points.reserve(drivers::VelodynePacketDecoder::kMaxPointsPerPacket);
+    if (s.actuated_mount) actuated.emplace(s);
   }
 
-  void count_error(const std::string& reason) {
-    decode_errors.fetch_add(1, std::memory_order_relaxed);
-    std::lock_guard lock(reasons_mutex);  // stage thread vs. stats() reader only; never another hot path
-    ++errors_by_reason[reason];
-  }
-
-  void hand_over(const PointCloud& cloud) {
-    const auto handle = sweeps.acquire();
-    if (!handle) {
-      sweeps_dropped.fetch_add(1, std::memory_order_relaxed);
-      return;
-    }
-    LidarSweep& sweep = sweeps[*handle];
-    sweep.cloud.clear();
-    sweep.cloud.frame_time = cloud.frame_time;
-    sweep.cloud.frame_id = cloud.frame_id;
+  void hand_over(const PointCloud& cloud, const Rigid3d& T_base_sensor) {
+    LidarSweep* sweep = output.begin();
+    if (sweep == nullptr) return;
+    sweep->cloud.frame_time = cloud.frame_time;
+    sweep->cloud.frame_id = cloud.frame_id;
     const auto& pos = cloud.positions();
     const auto& t = cloud.time_offsets_ns();
     const auto& in = cloud.intensities();
     const auto& ring = cloud.rings();
-    for (std::size_t i = 0; i < cloud.size(); ++i) sweep.cloud.push_back(pos[i], t[i], in[i], ring[i]);
-    sweep.source_index = source_index;
-    sweep.T_base_sensor = source.T_base_sensor;
-    sweep.sequence = sweeps_count.load(std::memory_order_relaxed);
-    sweeps_count.fetch_add(1, std::memory_order_relaxed);
-    sweep.enqueue_time = monotonic_now();
-    if (back_pressure || output.policy() == QueueOverflowPolicy::kNeverDrop) {
-      if (!output.push_blocking(*handle, stop)) sweeps.release(*handle);
-      return;
+    for (std::size_t i = 0; i < cloud.size(); ++i) sweep->cloud.push_back(pos[i], t[i], in[i], ring[i]);
+    output.commit(T_base_sensor);
+  }
+
+  void publish_clock_stats() {
+    const DeviceClockModelStats c = clock.stats();
+    clock_offset_ns.store(c.offset_ns, std::memory_order_relaxed);
+    clock_drift_ppm.store(c.drift_ppm, std::memory_order_relaxed);
+    clock_resets.store(c.resets, std::memory_order_relaxed);
+    clock_outliers.store(c.outliers, std::memory_order_relaxed);
+  }
+
+  void add_actuated(Time packet_time) {
+    Actuated& a = *actuated;
+    if (a.mount.angle_source == "constant_speed") {
+      if (!a.start) a.start = packet_time;
+      const double angle = 2.0 * std::numbers::pi * a.mount.nominal_rate_hz * (packet_time - *a.start).to_seconds();
+      (void)a.angles.add_encoder_sample(packet_time, angle);  // a repeated time is rejected and counted
+    } else if (angle_feed != nullptr) {
+      ActuatorEvent event;
+      while (angle_feed->pop(event)) {
+        if (event.kind == ActuatorEvent::Kind::kIndexPulse) {
+          (void)a.angles.add_index_pulse(event.time);  // rejections are counted by the model
+        } else {
+          (void)a.angles.add_encoder_sample(event.time, event.angle_rad);
+        }
+      }
     }
-    std::uint32_t evicted = BoundedQueue::kNil;
-    if (output.push(*handle, evicted) == BoundedQueue::PushOutcome::kPushedEvictedOldest) {
-      sweeps.release(evicted);
-      sweeps_dropped.fetch_add(1, std::memory_order_relaxed);
-    }
+    a.assembler.add_packet(packet_time, points, a.angles,
+                           [this](const PointCloud& cloud, const drivers::ActuatedSweepStats&) {
+                             hand_over(cloud, Rigid3d());
+                           });
+    const drivers::ActuatorAngleStats& st = a.angles.stats();
+    points_without_angle.store(a.assembler.dropped_without_angle(), std::memory_order_relaxed);
+    pulses_accepted.store(st.pulses_accepted, std::memory_order_relaxed);
+    pulses_rejected.store(st.pulses_rejected, std::memory_order_relaxed);
+    encoder_samples.store(st.encoder_samples, std::memory_order_relaxed);
+    encoder_rejected.store(st.encoder_rejected, std::memory_order_relaxed);
+    actuator_period_s.store(a.angles.period_s(), std::memory_order_relaxed);
   }
 
   void process(const PacketSlot& slot) {
@@ -105,18 +162,18 @@ struct VelodyneStage::Impl {
       if (position) {
         position_packets.fetch_add(1, std::memory_order_relaxed);
       } else {
-        count_error("position: " + position.error().message.substr(0, 60));
+        errors.count(VelodyneErrorReason::kPositionPacket);
       }
       return;
     }
     if (bytes.size() != kDataPacketBytes) {
-      count_error("unexpected packet size " + std::to_string(bytes.size()));
+      errors.count(VelodyneErrorReason::kUnexpectedSize);
       return;
     }
     points.clear();
     const auto info = decoder.decode(bytes, drivers::VelodyneReturnSelection::kAll, points);
     if (!info) {
-      count_error(info.error().message.substr(0, 60));
+      errors.count(VelodyneErrorReason::kDataPacket);
       return;
     }
     packets.fetch_add(1, std::memory_order_relaxed);
@@ -124,57 +181,66 @@ struct VelodyneStage::Impl {
     points_kept.fetch_add(info->points_emitted, std::memory_order_relaxed);
     last_return_mode.store(info->return_mode, std::memory_order_relaxed);
     last_product_id.store(info->product_id, std::memory_order_relaxed);
-    const Time packet_time = clock.reconstruct(info->timestamp_us_past_hour, slot.receive_time);
+    // Device counter, unwrapped, then mapped to host time by the clock model.
+    const Time device_time = unwrap.reconstruct(info->timestamp_us_past_hour, slot.receive_time);
+    clock.observe(device_time, slot.receive_time);
+    const Time packet_time = clock.to_host(device_time).value_or(slot.receive_time);
+    publish_clock_stats();
+    if (actuated) {
+      add_actuated(packet_time);
+      return;
+    }
     assembler.add_packet(packet_time, points, [this](const PointCloud& cloud, const drivers::SweepStats&) {
-      hand_over(cloud);
+      hand_over(cloud, source.T_base_sensor);
     });
   }
 
   const SourceOptions& source;
-  std::uint32_t source_index;
   BoundedQueue& input;
   PacketPool& pool;
-  ObjectPool<LidarSweep>& sweeps;
-  BoundedQueue& output;
-  bool back_pressure;
-  const std::atomic<bool>& stop;
+  SweepOutput output;
   drivers::VelodynePacketDecoder decoder;
   drivers::SweepAssembler assembler;
-  drivers::VelodyneTimeReconstructor clock;
+  drivers::VelodyneTimeReconstructor unwrap;
+  DeviceClockModel clock;
+  ActuatorAngleFeed* angle_feed;
+  std::optional<Actuated> actuated;
   std::vector<drivers::VelodynePoint> points;
 
   std::atomic<std::uint64_t> packets{0};
   std::atomic<std::uint64_t> position_packets{0};
   std::atomic<std::uint64_t> points_total{0};
   std::atomic<std::uint64_t> points_kept{0};
-  std::atomic<std::uint64_t> sweeps_count{0};
-  std::atomic<std::uint64_t> sweeps_dropped{0};
-  std::atomic<std::uint64_t> decode_errors{0};
   std::atomic<std::uint32_t> last_return_mode{0};
   std::atomic<std::uint32_t> last_product_id{0};
-  mutable std::mutex reasons_mutex;
-  std::map<std::string, std::uint64_t> errors_by_reason;
+  ReasonCounters<VelodyneErrorReason, kVelodyneErrorReasonCount> errors;
+  std::atomic<double> clock_offset_ns{0.0};
+  std::atomic<double> clock_drift_ppm{0.0};
+  std::atomic<std::uint64_t> clock_resets{0};
+  std::atomic<std::uint64_t> clock_outliers{0};
+  std::atomic<std::uint64_t> points_without_angle{0};
+  std::atomic<std::uint64_t> pulses_accepted{0};
+  std::atomic<std::uint64_t> pulses_rejected{0};
+  std::atomic<std::uint64_t> encoder_samples{0};
+  std::atomic<std::uint64_t> encoder_rejected{0};
+  std::atomic<double> actuator_period_s{0.0};
 };
 
 VelodyneStage::VelodyneStage(const SourceOptions& source, std::uint32_t source_index, BoundedQueue& input,
                              PacketPool& pool, ObjectPool<LidarSweep>& sweeps,
-                             BoundedQueue& output, bool back_pressure, const std::atomic<bool>& stop)
-    : impl_(std::make_unique<Impl>(source, source_index, input, pool, sweeps, output, back_pressure, stop)) {}
+                             BoundedQueue& output, bool back_pressure, const std::atomic<bool>& stop,
+                             ActuatorAngleFeed* angle_feed)
+    : impl_(std::make_unique<Impl>(source, source_index, input, pool, sweeps, output, back_pressure, stop,
+                                   angle_feed)) {}
 
 VelodyneStage::~VelodyneStage() = default;
 
 bool VelodyneStage::poll_once(StageMetrics& metrics) {
-  const auto handle = impl_->input.pop();
-  if (!handle) return false;
-  const Time popped = monotonic_now();
-  const PacketSlot& slot = impl_->pool.slot(*handle);
-  metrics.handover_latency.record(popped - slot.enqueue_time);
-  impl_->process(slot);
-  impl_->pool.release(*handle);
-  impl_->input.complete();
-  metrics.processed.fetch_add(1, std::memory_order_relaxed);
-  metrics.processing_latency.record(monotonic_now() - popped);
-  return true;
+  return consume_packet(impl_->input, impl_->pool, metrics, [this, &metrics](const PacketSlot& slot) {
+    const std::uint64_t before = impl_->errors.total();
+    impl_->process(slot);
+    metrics.errors.fetch_add(impl_->errors.total() - before, std::memory_order_relaxed);
+  });
 }
 
 LidarStageStats VelodyneStage::stats() const {
@@ -183,13 +249,23 @@ LidarStageStats VelodyneStage::stats() const {
   s.position_packets = impl_->position_packets.load();
   s.points = impl_->points_total.load();
   s.points_kept = impl_->points_kept.load();
-  s.sweeps = impl_->sweeps_count.load();
-  s.sweeps_dropped = impl_->sweeps_dropped.load();
-  s.decode_errors = impl_->decode_errors.load();
+  s.sweeps = impl_->output.sweeps();
+  s.sweeps_dropped = impl_->output.dropped();
+  s.decode_errors = impl_->errors.total();
+  s.errors_by_reason = impl_->errors.by_name();
   s.last_return_mode = impl_->last_return_mode.load();
   s.last_product_id = impl_->last_product_id.load();
-  std::lock_guard lock(impl_->reasons_mutex);
-  s.errors_by_reason = impl_->errors_by_reason;
+  s.clock_offset_ns = impl_->clock_offset_ns.load();
+  s.clock_drift_ppm = impl_->clock_drift_ppm.load();
+  s.clock_resets = impl_->clock_resets.load();
+  s.clock_outliers = impl_->clock_outliers.load();
+  s.actuated = impl_->actuated.has_value();
+  s.points_without_angle = impl_->points_without_angle.load();
+  s.angle_pulses_accepted = impl_->pulses_accepted.load();
+  s.angle_pulses_rejected = impl_->pulses_rejected.load();
+  s.angle_encoder_samples = impl_->encoder_samples.load();
+  s.angle_encoder_rejected = impl_->encoder_rejected.load();
+  s.actuator_period_s = impl_->actuator_period_s.load();
   return s;
 }
 

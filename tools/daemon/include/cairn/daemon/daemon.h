@@ -27,6 +27,7 @@ struct DaemonOptions {
   bool write_map = true;
   bool print_summary = true;                        // human summary on stdout at the end
   std::optional<StallInjection> stall;              // test hook (see StallInjection)
+  std::optional<std::filesystem::path> dds_log;     // DDS outlet: JSON line per published sample (tests)
 };
 
 // Returns the process exit code: 0 after a clean stop, 1 on a start-up error (already logged).

@@ -16,6 +16,9 @@
 #include "cairn/daemon/raw_packet_fanout.h"
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/daemon/stage_metrics.h"
+#include "cairn/drivers/transport/serial_port.h"
+#include "cairn/drivers/xsens/xsens_configurator.h"
+#include "cairn/drivers/xsens/xsens_output_configuration.h"
 
 namespace cairn::daemon {
 
@@ -61,9 +64,20 @@ class DeviceSource {
 };
 
 // Throws std::runtime_error naming the source and device when the transport cannot be opened, or when
-// this build has no transport of that kind yet.
+// this build has no transport of that kind yet. CAN: "source 'x': SocketCAN not available: <reason>".
+// A live xsens_mti source with xsens.imu_rate_hz > 0 is configured (configure_xsens) before its
+// reader thread exists; a failed handshake throws like an unopenable device. Replay never configures.
 std::unique_ptr<DeviceSource> open_device_source(const SourceOptions& options, std::vector<std::uint16_t> stream_ids,
                                                  RawPacketFanout& fanout, SourceCounters& counters,
                                                  int realtime_priority);
+
+// The MTData2 output the daemon asks an Xsens for: PacketCounter and SampleTimeFine in every message,
+// Quaternion, Acceleration, RateOfTurn and StatusWord at `imu_rate_hz` (Float32, ENU).
+std::vector<drivers::XsensOutputEntry> xsens_imu_output_configuration(std::uint16_t imu_rate_hz);
+
+// GoToConfig → SetOutputConfiguration(xsens_imu_output_configuration) → GoToMeasurement, each resent
+// after xsens.ack_timeout_s up to xsens.attempts times. Throws std::runtime_error naming the source,
+// the device and the failed step.
+drivers::XsensConfigurationReport configure_xsens(drivers::SerialPort& port, const SourceOptions& options);
 
 }  // namespace cairn::daemon

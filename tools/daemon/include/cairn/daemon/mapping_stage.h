@@ -11,6 +11,7 @@
 
 #include "cairn/core/bounded_queue.h"
 #include "cairn/core/object_pool.h"
+#include "cairn/daemon/cloud_observer.h"
 #include "cairn/daemon/lidar_sweep.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage.h"
@@ -37,6 +38,8 @@ class MappingStage : public Stage {
   void finish() override;
 
   MappingStats stats() const;  // any thread
+  // Optional (the DDS outlet): told about every sweep and, when it wants it, the map. Set before start.
+  void set_observer(CloudObserver* observer) { observer_ = observer; }
   const std::filesystem::path& map_path() const { return map_path_; }
   bool map_written() const { return map_written_.load(); }
 
@@ -52,6 +55,8 @@ class MappingStage : public Stage {
   std::atomic<std::uint64_t> voxels_{0};
   std::atomic<std::uint64_t> memory_bytes_{0};
   std::atomic<bool> map_written_{false};
+  CloudObserver* observer_ = nullptr;
+  Time last_frame_time_;
 };
 
 }  // namespace cairn::daemon

@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 
 #include "cairn/core/transform.h"
+#include "cairn/drivers/can/can_signal.h"
+#include "cairn/drivers/can/track_encoder_config.h"
 
 namespace cairn::daemon {
 
@@ -79,6 +81,13 @@ struct GpioTransportOptions {
 
 enum class TransportKind { kUdp, kSerial, kCan, kV4l2, kGpio, kReplayOnly };
 
+// The actuator's absolute angle encoder, read from a CAN frame of the index_source bus (angle_source:
+// can_encoder): angle = raw / counts_per_turn · 2π (any 2π multiple; unwrapped by the angle model).
+struct ActuatorEncoderOptions {
+  drivers::CanSignalSpec signal;   // actuated_mount.encoder.{id, extended, offset_bytes, length_bytes, byte_order, signed}
+  double counts_per_turn = 4096.0;
+};
+
 // Actuated tilted mount (Asterix/Telemax style): the lidar sits tilted on a continuously spinning axis.
 struct ActuatedMountOptions {
   double tilt_deg = 45.0;                 // lidar axis tilt relative to the spin axis
@@ -87,6 +96,19 @@ struct ActuatedMountOptions {
   std::string index_source;               // name of the source delivering the index pulse / encoder
   double sweep_turns = 0.5;               // a sweep is assembled per this many actuator turns (0.5 or 1)
   Rigid3d T_base_actuator;                // spin axis frame in the robot base frame
+  std::optional<ActuatorEncoderOptions> encoder;  // required with angle_source: can_encoder
+};
+
+// Ouster lidar data sources: the sensor metadata JSON (beam angles, data format) the decoder needs.
+struct OusterSourceOptions {
+  std::filesystem::path metadata_path;  // ouster.metadata_path; a relative path is taken from the profile's folder
+};
+
+// Xsens MTi sources: optional start-up configuration of the output (live only, never on replay).
+struct XsensSourceOptions {
+  std::uint16_t imu_rate_hz = 0;   // xsens.imu_rate_hz: 0 = keep the device's stored configuration
+  double ack_timeout_s = 0.5;      // xsens.ack_timeout_s: wait per command send
+  int attempts = 3;                // xsens.attempts: sends per command before start-up fails
 };
 
 struct LidarOptions {
@@ -112,6 +134,11 @@ struct SourceOptions {
   Rigid3d T_base_sensor;  // mount.translation_m / mount.rotation_rpy_deg
   std::optional<ActuatedMountOptions> actuated_mount;
   std::optional<LidarOptions> lidar;  // lidar devices only
+  std::optional<OusterSourceOptions> ouster;  // ouster sources with a data stream
+  XsensSourceOptions xsens;                   // xsens_mti sources
+  // canopen_track_encoders sources: track_encoders.* (drivers/can/track_encoder_config.h); absent =
+  // the CANopen TPDO preset with its defaults.
+  std::optional<drivers::TrackEncoderConfig> track_encoders;
 };
 
 struct RecordingOptions {
@@ -139,6 +166,20 @@ struct MappingOptions {
   std::uint32_t max_points = 20000000;
 };
 
+// The DDS outlet (tools/daemon/dds_outlet.h): ROS 2-compatible topics on Cyclone DDS.
+struct DdsOptions {
+  bool enabled = false;              // off by default: DDS discovery goes out on every interface
+  std::uint32_t domain_id = 0;       // ROS_DOMAIN_ID of the ground station; 0..232
+  std::filesystem::path config_file; // Cyclone XML (relative: to the profile's folder); empty: Cyclone's
+                                     // own (CYCLONEDDS_URI or built-in defaults)
+  std::string enclave = "/";         // participant USER_DATA enclave=<enclave>;
+  double points_max_rate_hz = 0.0;   // rt/points at most this often; 0: every sweep
+  double map_points_period_s = 2.0;  // rt/map/points (accumulated cloud) at most this often; 0: off
+  double status_period_s = 1.0;      // rt/cairn/status; 0: off
+  bool tf_static = true;             // rt/tf_static with the sensor mounts
+  bool commands = true;              // subscribe rt/cairn/command, answer on rt/cairn/command_ack
+};
+
 struct RobotProfile {
   std::filesystem::path source_file;
   std::string name;         // profile name (the file stem)
@@ -149,6 +190,7 @@ struct RobotProfile {
   HealthOptions health;
   RealtimeOptions realtime;
   MappingOptions mapping;
+  DdsOptions dds;
 
   const SourceOptions* find_source(const std::string& source_name) const;
 };

@@ -1,0 +1,233 @@
+// A Fast DDS 2.9 participant standing in for a ROS 2 ground station on rmw_fastrtps (dds.md §2-3), built
+// from cairn's IDL by fastddsgen. Test helper for dds_interop_test; never linked into cairnd.
+//   fastdds_peer listen --seconds S --out FILE
+//       subscribes rt/points, rt/map/points, rt/tf_static, rt/cairn/status with the QoS the ROS tools
+//       use and writes one JSON line per sample with the keys of cairnd's --dds-log
+//   fastdds_peer command --kind K [--mode M] --id N --out FILE [--seconds S]
+//       publishes one cairn_msgs/Command on rt/cairn/command and writes the matching CommandAck
+// Exit code 0 on success, 3 when nothing (or no ack) arrived, 1 on usage/start-up errors.
+
+#include <chrono>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <nlohmann/json.hpp>
+
+#include "cairn/core/crc32.h"
+#include "cairn_msgs/msg/CommandAckPubSubTypes.h"
+#include "cairn_msgs/msg/CommandPubSubTypes.h"
+#include "cairn_msgs/msg/StatusPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
+
+using namespace eprosima::fastdds::dds;  // NOLINT(google-build-using-namespace): test helper
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+DomainParticipant* make_participant() {
+  DomainParticipantQos q = PARTICIPANT_QOS_DEFAULT;
+  const std::string enclave = "enclave=/;";
+  q.user_data().data_vec() = std::vector<eprosima::fastrtps::rtps::octet>(enclave.begin(), enclave.end());
+  q.name("fastdds_peer");
+  // UDP only with 4 MiB socket buffers: Fast DDS's defaults lose most fragments of ~0.7 MB sweeps
+  // (dds.md §4, "fast-udp"); a ROS 2 station receiving clouds needs the same tuning.
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->receiveBufferSize = 4 * 1024 * 1024;
+  udp->sendBufferSize = 4 * 1024 * 1024;
+  q.transport().use_builtin_transports = false;
+  q.transport().user_transports.push_back(udp);
+  DomainParticipant* p = DomainParticipantFactory::get_instance()->create_participant(0, q);
+  if (p == nullptr) throw std::runtime_error("cannot create the Fast DDS participant");
+  return p;
+}
+
+DataReaderQos reader_qos(bool reliable, bool transient_local, std::int32_t depth) {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  q.reliability().kind = reliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = transient_local ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = depth;
+  return q;
+}
+
+std::uint32_t crc_of(const std::vector<std::uint8_t>& v) {
+  return cairn::crc32_ieee(std::as_bytes(std::span(v.data(), v.size())));
+}
+
+nlohmann::json cloud_json(const std::string& topic, const sensor_msgs::msg::dds_::PointCloud2_& m) {
+  nlohmann::json fields = nlohmann::json::array();
+  for (const auto& f : m.fields()) {
+    fields.push_back({{"name", f.name()}, {"offset", f.offset()}, {"datatype", f.datatype()}, {"count", f.count()}});
+  }
+  return {{"topic", topic}, {"stamp_sec", m.header().stamp().sec()}, {"stamp_nanosec", m.header().stamp().nanosec()},
+          {"frame_id", m.header().frame_id()}, {"height", m.height()}, {"width", m.width()},
+          {"fields", std::move(fields)}, {"is_bigendian", m.is_bigendian()}, {"point_step", m.point_step()},
+          {"row_step", m.row_step()}, {"data_bytes", m.data().size()}, {"data_crc32", crc_of(m.data())},
+          {"is_dense", m.is_dense()}};
+}
+
+nlohmann::json tf_json(const tf2_msgs::msg::dds_::TFMessage_& m) {
+  nlohmann::json transforms = nlohmann::json::array();
+  for (const auto& t : m.transforms()) {
+    const auto& tr = t.transform().translation();
+    const auto& q = t.transform().rotation();
+    transforms.push_back({{"parent", t.header().frame_id()}, {"child", t.child_frame_id()},
+                          {"translation", {tr.x(), tr.y(), tr.z()}}, {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+  }
+  return {{"topic", "rt/tf_static"}, {"transforms", std::move(transforms)}};
+}
+
+nlohmann::json status_json(const cairn_msgs::msg::dds_::Status_& m) {
+  nlohmann::json names = nlohmann::json::array();
+  for (const auto& s : m.sources()) names.push_back(s.name());
+  return {{"topic", "rt/cairn/status"}, {"profile", m.profile()}, {"state", m.state()}, {"mode", m.mode()},
+          {"paused", m.paused()}, {"sources", std::move(names)}, {"queues", m.queues().size()},
+          {"stages", m.stages().size()}};
+}
+
+nlohmann::json ack_json(const cairn_msgs::msg::dds_::CommandAck_& m) {
+  return {{"topic", "rt/cairn/command_ack"}, {"command_id", m.command_id()}, {"kind", m.kind()},
+          {"result", m.result()}, {"reason", m.reason()}, {"mode", m.mode()}, {"paused", m.paused()}};
+}
+
+template <typename Message, typename ToJson>
+int drain(DataReader* reader, std::ofstream& out, ToJson&& to_json) {
+  int n = 0;
+  Message m;
+  SampleInfo info;
+  while (reader->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    out << to_json(m).dump() << std::endl;
+    ++n;
+  }
+  return n;
+}
+
+int listen(double seconds, const std::string& out_path) {
+  std::ofstream out(out_path);
+  DomainParticipant* p = make_participant();
+  TypeSupport cloud(new sensor_msgs::msg::dds_::PointCloud2_PubSubType());
+  TypeSupport tf(new tf2_msgs::msg::dds_::TFMessage_PubSubType());
+  TypeSupport status(new cairn_msgs::msg::dds_::Status_PubSubType());
+  cloud.register_type(p);
+  tf.register_type(p);
+  status.register_type(p);
+  Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  Topic* points_topic = p->create_topic("rt/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* map_topic = p->create_topic("rt/map/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* tf_topic = p->create_topic("rt/tf_static", tf.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* status_topic = p->create_topic("rt/cairn/status", status.get_type_name(), TOPIC_QOS_DEFAULT);
+  // As RViz2 / ros2 topic echo would: sensor_data for clouds, latched for map and tf_static.
+  DataReader* points = sub->create_datareader(points_topic, reader_qos(false, false, 50));
+  DataReader* map = sub->create_datareader(map_topic, reader_qos(true, true, 10));
+  DataReader* tfr = sub->create_datareader(tf_topic, reader_qos(true, true, 100));
+  DataReader* st = sub->create_datareader(status_topic, reader_qos(true, false, 10));
+  int n = 0;
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  while (Clock::now() < end) {
+    n += drain<sensor_msgs::msg::dds_::PointCloud2_>(points, out, [](const auto& m) { return cloud_json("rt/points", m); });
+    n += drain<sensor_msgs::msg::dds_::PointCloud2_>(map, out, [](const auto& m) { return cloud_json("rt/map/points", m); });
+    n += drain<tf2_msgs::msg::dds_::TFMessage_>(tfr, out, tf_json);
+    n += drain<cairn_msgs::msg::dds_::Status_>(st, out, status_json);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  p->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(p);
+  return n > 0 ? 0 : 3;
+}
+
+int command(std::uint8_t kind, const std::string& mode, std::uint64_t id, double seconds, const std::string& out_path) {
+  std::ofstream out(out_path, std::ios::app);
+  DomainParticipant* p = make_participant();
+  TypeSupport cmd(new cairn_msgs::msg::dds_::Command_PubSubType());
+  TypeSupport ack(new cairn_msgs::msg::dds_::CommandAck_PubSubType());
+  cmd.register_type(p);
+  ack.register_type(p);
+  Topic* cmd_topic = p->create_topic("rt/cairn/command", cmd.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* ack_topic = p->create_topic("rt/cairn/command_ack", ack.get_type_name(), TOPIC_QOS_DEFAULT);
+  DataReader* acks = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT)->create_datareader(ack_topic, reader_qos(true, false, 10));
+  DataWriterQos wq = DATAWRITER_QOS_DEFAULT;
+  wq.reliability().kind = RELIABLE_RELIABILITY_QOS;
+  wq.durability().kind = VOLATILE_DURABILITY_QOS;
+  wq.history().kind = KEEP_LAST_HISTORY_QOS;
+  wq.history().depth = 10;
+  DataWriter* writer = p->create_publisher(PUBLISHER_QOS_DEFAULT)->create_datawriter(cmd_topic, wq);
+  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+  int rc = 3;
+  while (Clock::now() < end) {
+    PublicationMatchedStatus pm;
+    SubscriptionMatchedStatus sm;
+    writer->get_publication_matched_status(pm);
+    acks->get_subscription_matched_status(sm);
+    if (pm.current_count > 0 && sm.current_count > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  cairn_msgs::msg::dds_::Command_ c;
+  c.header().frame_id("map");
+  c.command_id(id);
+  c.sender("fastdds_peer");
+  c.kind(kind);
+  c.mode(mode);
+  c.waypoint().position().x(1.5);
+  c.waypoint().orientation().w(1.0);
+  c.coverage_fraction(0.5);
+  if (!writer->write(&c)) {
+    std::cerr << "fastdds_peer: write failed\n";
+    return 1;
+  }
+  while (rc == 3 && Clock::now() < end) {
+    cairn_msgs::msg::dds_::CommandAck_ a;
+    SampleInfo info;
+    while (acks->take_next_sample(&a, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data || a.command_id() != id) continue;
+      out << ack_json(a).dump() << std::endl;
+      rc = 0;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  p->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(p);
+  return rc;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> a;
+  if (argc < 2) {
+    std::cerr << "usage: fastdds_peer listen|command [--key value]...\n";
+    return 1;
+  }
+  for (int i = 2; i + 1 < argc; i += 2) a[argv[i]] = argv[i + 1];
+  try {
+    const double seconds = a.count("--seconds") ? std::stod(a["--seconds"]) : 10.0;
+    if (std::strcmp(argv[1], "listen") == 0) return listen(seconds, a.at("--out"));
+    if (std::strcmp(argv[1], "command") == 0) {
+      return command(static_cast<std::uint8_t>(std::stoi(a.at("--kind"))), a.count("--mode") ? a["--mode"] : "",
+                     std::stoull(a.at("--id")), seconds, a.at("--out"));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "fastdds_peer: " << e.what() << "\n";
+    return 1;
+  }
+  std::cerr << "fastdds_peer: unknown mode " << argv[1] << "\n";
+  return 1;
+}

@@ -1,0 +1,100 @@
+#pragma once
+// The DDS outlet: one thread that publishes cairnd's state as ROS 2-compatible topics on Cyclone DDS
+// (dds.md §3: DDS names rt/<ros name>, types <pkg>::msg::dds_::<Name>_, XCDR1) and answers operator
+// commands. Pipeline threads never wait for it: they hand their newest value over through a
+// LatestValueMailbox (copy into a preallocated slot, one atomic exchange, one futex wake) and return; the
+// outlet thread serialises from those slots (the samples' sequences point at them: no second copy) and is
+// the only thread that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
+//
+// Topics (ROS names; QoS):
+//   /tf_static          tf2_msgs/TFMessage        RELIABLE, TRANSIENT_LOCAL, depth 1: base_frame -> each
+//                                                 source's frame (the source name), from the profile mounts
+//   /points             sensor_msgs/PointCloud2   BEST_EFFORT depth 5: each sweep, sensor frame,
+//                                                 layout in point_cloud2_layout.h
+//   /map/points         sensor_msgs/PointCloud2   RELIABLE, TRANSIENT_LOCAL, depth 1: voxel map, frame "map"
+//   /odom               nav_msgs/Odometry         RELIABLE depth 10 (publish_odometry; odometry issue)
+//   /imu                sensor_msgs/Imu           BEST_EFFORT depth 5 (publish_imu)
+//   /cairn/status       cairn_msgs/Status         RELIABLE depth 10, every DdsOptions::status_period_s
+//   /cairn/command      cairn_msgs/Command        subscribed, RELIABLE depth 10
+//   /cairn/command_ack  cairn_msgs/CommandAck     RELIABLE depth 10, one per command received
+//
+// Commands: SET_MODE (manual | explore | return_home | idle | hold) and PAUSE/RESUME are accepted and
+// change the operator state reported in Status; GOTO_WAYPOINT, SET_SEGMENT_PRIORITY and SET_COVERAGE are
+// acknowledged UNSUPPORTED with a reason until the exploration issue executes them.
+//
+// With a log path, every published sample's key fields (and CRC-32 of bulk data) are appended as one JSON
+// line, so tests can compare what a subscriber received with what was sent.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "cairn/core/measurements.h"
+#include "cairn/core/time.h"
+#include "cairn/core/transform.h"
+#include "cairn/daemon/cloud_observer.h"
+#include "cairn/daemon/health_monitor.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/stage_metrics.h"
+
+namespace cairn::daemon {
+
+struct OdometrySample {
+  Time stamp;
+  Rigid3d T_odom_base;
+  Eigen::Vector3d linear_velocity_m_s = Eigen::Vector3d::Zero();    // base frame
+  Eigen::Vector3d angular_velocity_rad_s = Eigen::Vector3d::Zero();  // base frame
+  std::array<double, 36> pose_covariance{};
+  std::array<double, 36> twist_covariance{};
+};
+
+struct DdsOutletStats {
+  std::uint64_t sweeps_published = 0;
+  std::uint64_t sweeps_offered = 0;
+  std::uint64_t maps_published = 0;
+  std::uint64_t status_published = 0;
+  std::uint64_t odometry_published = 0;
+  std::uint64_t imu_published = 0;
+  std::uint64_t commands_received = 0;
+  std::uint64_t acks_published = 0;
+  std::uint64_t write_errors = 0;
+};
+
+class DdsOutlet final : public CloudObserver {
+ public:
+  // Creates the participant, topics and endpoints and publishes rt/tf_static; throws std::runtime_error
+  // (start-up). `log_path` empty: no sample log.
+  DdsOutlet(const RobotProfile& profile, std::filesystem::path log_path);
+  ~DdsOutlet() override;  // stops the thread if still running
+  DdsOutlet(const DdsOutlet&) = delete;
+  DdsOutlet& operator=(const DdsOutlet&) = delete;
+
+  void start();
+  // Publishes what is still in the mailboxes, then stops and joins the thread.
+  void stop();
+
+  // CloudObserver (mapping thread).
+  void on_sweep(const LidarSweep& sweep) override;
+  bool map_wanted(Time now) override;
+  void on_map(const mapping::VoxelPointCloudAccumulator& map, Time stamp) override;
+
+  // One producer thread each; never block.
+  void offer_status(const HealthSnapshot& snapshot);  // supervisor thread
+  void publish_odometry(const OdometrySample& sample);
+  void publish_imu(const ImuSample& sample, const std::string& frame_id);
+
+  StageMetrics& metrics();
+  DdsOutletStats stats() const;
+
+  struct Impl;  // the DDS entities and mailboxes (dds_outlet.cc)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cairn::daemon

@@ -1,0 +1,562 @@
+#include "cairn/daemon/dds_outlet.h"
+
+#include <signal.h>
+
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <span>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "builtin_interfaces/msg/Time.h"
+#include "cairn/core/crc32.h"
+#include "cairn/core/latest_value_mailbox.h"
+#include "cairn/core/logging.h"
+#include "cairn/core/wake_signal.h"
+#include "cairn/daemon/point_cloud2_layout.h"
+#include "cairn/idl/dds/participant.h"
+#include "cairn/idl/dds/qos.h"
+#include "cairn/idl/dds/reader.h"
+#include "cairn/idl/dds/sequence_view.h"
+#include "cairn/idl/dds/topic.h"
+#include "cairn/idl/dds/writer.h"
+#include "cairn_msgs/msg/Command.h"
+#include "cairn_msgs/msg/CommandAck.h"
+#include "cairn_msgs/msg/Status.h"
+#include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/Imu.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+#include "tf2_msgs/msg/TFMessage.h"
+
+namespace cairn::daemon {
+namespace dds = cairn::idl::dds;
+namespace {
+
+constexpr Duration kIdleWait = Duration::milliseconds(20);  // also the command polling period
+const char* const kModes[] = {"manual", "explore", "return_home", "idle", "hold"};
+
+builtin_interfaces_msg_dds__Time_ ros_time(Time t) {
+  std::int64_t sec = t.ns() / 1000000000;
+  std::int64_t rem = t.ns() % 1000000000;
+  if (rem < 0) {
+    rem += 1000000000;
+    --sec;
+  }
+  return builtin_interfaces_msg_dds__Time_{static_cast<std::int32_t>(sec), static_cast<std::uint32_t>(rem)};
+}
+
+std::uint32_t crc_of(std::span<const std::uint8_t> bytes) { return crc32_ieee(std::as_bytes(bytes)); }
+
+// A cloud packed for PointCloud2, handed from the mapping thread to the outlet.
+struct PackedCloud {
+  Time stamp;
+  Time offered;  // CLOCK_MONOTONIC when handed over
+  std::string frame_id;
+  std::uint32_t width = 0;
+  std::vector<std::uint8_t> bytes;
+};
+
+struct ImuSlot {
+  ImuSample sample;
+  std::string frame_id;
+};
+
+// PointField_ array whose names point at the static layout's string literals.
+template <std::size_t N>
+std::vector<sensor_msgs_msg_dds__PointField_> point_fields(const PointFieldLayout (&layout)[N],
+                                                           std::vector<std::string>& names) {
+  std::vector<sensor_msgs_msg_dds__PointField_> fields(N);
+  for (std::size_t i = 0; i < N; ++i) names.emplace_back(layout[i].name);
+  for (std::size_t i = 0; i < N; ++i) {
+    fields[i].name = dds::string_view_of(names[names.size() - N + i]);
+    fields[i].offset = layout[i].offset;
+    fields[i].datatype = layout[i].datatype;
+    fields[i].count = layout[i].count;
+  }
+  return fields;
+}
+
+void set_pose(geometry_msgs_msg_dds__Pose_& out, const Rigid3d& T) {
+  out.position = {T.translation().x(), T.translation().y(), T.translation().z()};
+  const Eigen::Quaterniond& q = T.rotation();
+  out.orientation = {q.x(), q.y(), q.z(), q.w()};
+}
+
+}  // namespace
+
+struct DdsOutlet::Impl {
+  explicit Impl(const RobotProfile& profile, std::filesystem::path log_path);
+
+  void run();
+  bool publish_pending(Time now);
+  void publish_cloud(const PackedCloud& c, dds::Writer& w, std::vector<sensor_msgs_msg_dds__PointField_>& fields,
+                     std::uint32_t point_step, const char* topic, std::uint64_t& counter);
+  void publish_status(const HealthSnapshot& h);
+  void publish_tf_static();
+  void handle_command(const cairn_msgs_msg_dds__Command_& c);
+  void publish_odometry_now(const OdometrySample& s);
+  void publish_imu_now(const ImuSlot& s);
+  void count_write(const Result<void>& r, const char* topic);
+  void log_line(nlohmann::json&& j);
+
+  DdsOptions options;
+  std::string profile_name;
+  std::string base_frame;
+  std::vector<std::pair<std::string, Rigid3d>> mounts;  // frame -> T_base_frame
+
+  dds::Participant participant;
+  std::optional<dds::Topic> tf_static_topic, points_topic, map_topic, status_topic, command_topic, ack_topic;
+  std::optional<dds::Topic> odom_topic, imu_topic;
+  std::optional<dds::Writer> tf_static_writer, points_writer, map_writer, status_writer, ack_writer;
+  std::optional<dds::Writer> odom_writer, imu_writer;  // created on the first sample
+  std::optional<dds::Reader> command_reader;
+
+  LatestValueMailbox<PackedCloud> sweep_box;
+  LatestValueMailbox<PackedCloud> map_box;
+  LatestValueMailbox<HealthSnapshot> status_box;
+  LatestValueMailbox<OdometrySample> odom_box;
+  LatestValueMailbox<ImuSlot> imu_box;
+  WakeSignal wake;
+  StageMetrics metrics{"dds_outlet"};
+
+  // Producer-side throttles (mapping thread).
+  Time next_points;
+  Time next_map;
+  // Outlet thread.
+  Time next_status;
+  std::string mode = "manual";
+  bool paused = false;
+  std::vector<std::string> field_names;
+  std::vector<sensor_msgs_msg_dds__PointField_> sweep_fields, map_fields;
+  std::vector<cairn_msgs_msg_dds__SourceStatus_> status_sources;
+  std::vector<cairn_msgs_msg_dds__QueueStatus_> status_queues;
+  std::vector<cairn_msgs_msg_dds__StageStatus_> status_stages;
+  std::uint64_t seq_points = 0, seq_map = 0, seq_status = 0, seq_ack = 0;
+  std::ofstream log;
+  Time started = monotonic_now();
+
+  std::atomic<bool> stop_requested{false};
+  std::thread thread;
+
+  std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
+      odometry_published{0}, imu_published{0}, commands_received{0}, acks_published{0}, write_errors{0};
+  RateLimitedLog write_error_log{Duration::seconds(5.0)};
+};
+
+DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_path)
+    : options(profile.dds),
+      profile_name(profile.name),
+      base_frame(profile.base_frame),
+      participant(dds::ParticipantOptions{profile.dds.domain_id,
+                                          profile.dds.config_file.empty()
+                                              ? std::string()
+                                              : "file://" + std::filesystem::absolute(profile.dds.config_file).string(),
+                                          profile.dds.enclave}) {
+  for (const SourceOptions& s : profile.sources) mounts.emplace_back(s.name, s.T_base_sensor);
+  field_names.reserve(std::size(kSweepFields) + std::size(kMapFields));
+  sweep_fields = point_fields(kSweepFields, field_names);
+  map_fields = point_fields(kMapFields, field_names);
+  if (!log_path.empty()) {
+    log.open(log_path, std::ios::out | std::ios::trunc);
+    if (!log) throw std::runtime_error("cannot write the DDS sample log " + log_path.string());
+  }
+
+  points_topic.emplace(participant, "rt/points", sensor_msgs_msg_dds__PointCloud2__desc);
+  points_writer.emplace(*points_topic, dds::sensor_data_profile());
+  if (options.map_points_period_s > 0.0) {
+    map_topic.emplace(participant, "rt/map/points", sensor_msgs_msg_dds__PointCloud2__desc);
+    dds::QosSettings q = dds::latched_profile(1);
+    q.max_blocking = Duration::milliseconds(100);
+    map_writer.emplace(*map_topic, q);
+  }
+  if (options.status_period_s > 0.0) {
+    status_topic.emplace(participant, "rt/cairn/status", cairn_msgs_msg_dds__Status__desc);
+    status_writer.emplace(*status_topic, dds::default_profile());
+  }
+  if (options.commands) {
+    command_topic.emplace(participant, "rt/cairn/command", cairn_msgs_msg_dds__Command__desc);
+    command_reader.emplace(*command_topic, dds::default_profile());
+    ack_topic.emplace(participant, "rt/cairn/command_ack", cairn_msgs_msg_dds__CommandAck__desc);
+    ack_writer.emplace(*ack_topic, dds::default_profile());
+  }
+  if (options.tf_static) {
+    tf_static_topic.emplace(participant, "rt/tf_static", tf2_msgs_msg_dds__TFMessage__desc);
+    tf_static_writer.emplace(*tf_static_topic, dds::latched_profile(1));
+    publish_tf_static();
+  }
+}
+
+void DdsOutlet::Impl::log_line(nlohmann::json&& j) {
+  if (!log.is_open()) return;
+  log << j.dump() << '\n';
+  log.flush();
+}
+
+void DdsOutlet::Impl::count_write(const Result<void>& r, const char* topic) {
+  if (r.ok()) return;
+  write_errors.fetch_add(1, std::memory_order_relaxed);
+  metrics.errors.fetch_add(1, std::memory_order_relaxed);
+  write_error_log.warn(*logger("dds"), "write on {} failed: {}", topic, r.error().message);
+}
+
+void DdsOutlet::Impl::publish_tf_static() {
+  std::vector<geometry_msgs_msg_dds__TransformStamped_> transforms(mounts.size());
+  const auto stamp = ros_time(realtime_now());
+  nlohmann::json logged = nlohmann::json::array();
+  for (std::size_t i = 0; i < mounts.size(); ++i) {
+    auto& t = transforms[i];
+    t.header.stamp = stamp;
+    t.header.frame_id = dds::string_view_of(base_frame);
+    t.child_frame_id = dds::string_view_of(mounts[i].first);
+    const Rigid3d& T = mounts[i].second;
+    t.transform.translation = {T.translation().x(), T.translation().y(), T.translation().z()};
+    const Eigen::Quaterniond& q = T.rotation();
+    t.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
+    logged.push_back({{"parent", base_frame}, {"child", mounts[i].first},
+                      {"translation", {T.translation().x(), T.translation().y(), T.translation().z()}},
+                      {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+  }
+  tf2_msgs_msg_dds__TFMessage_ msg{};
+  dds::point_at(msg.transforms, transforms.data(), transforms.size());
+  count_write(tf_static_writer->write(msg), "rt/tf_static");
+  log_line({{"topic", "rt/tf_static"}, {"transforms", std::move(logged)}});
+}
+
+void DdsOutlet::Impl::publish_cloud(const PackedCloud& c, dds::Writer& w,
+                                    std::vector<sensor_msgs_msg_dds__PointField_>& fields, std::uint32_t point_step,
+                                    const char* topic, std::uint64_t& counter) {
+  sensor_msgs_msg_dds__PointCloud2_ msg{};
+  msg.header.stamp = ros_time(c.stamp);
+  msg.header.frame_id = dds::string_view_of(c.frame_id);
+  msg.height = 1;
+  msg.width = c.width;
+  dds::point_at(msg.fields, fields.data(), fields.size());
+  msg.is_bigendian = false;
+  msg.point_step = point_step;
+  msg.row_step = point_step * c.width;
+  dds::point_at(msg.data, const_cast<std::uint8_t*>(c.bytes.data()), c.bytes.size());
+  msg.is_dense = true;
+  count_write(w.write(msg), topic);
+  ++counter;
+  if (log.is_open()) {
+    log_line({{"topic", topic}, {"seq", counter}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"frame_id", c.frame_id}, {"width", c.width},
+              {"point_step", point_step}, {"data_bytes", c.bytes.size()}, {"data_crc32", crc_of(c.bytes)}});
+  }
+}
+
+void DdsOutlet::Impl::publish_status(const HealthSnapshot& h) {
+  cairn_msgs_msg_dds__Status_ msg{};
+  msg.header.stamp = ros_time(realtime_now());
+  msg.header.frame_id = dds::string_view_of(base_frame);
+  msg.profile = dds::string_view_of(profile_name);
+  bool degraded = false;
+  status_sources.resize(h.sources.size());
+  for (std::size_t i = 0; i < h.sources.size(); ++i) {
+    const SourceHealth& s = h.sources[i];
+    degraded = degraded || (s.monitored && !s.alive);
+    status_sources[i] = {dds::string_view_of(s.name), s.monitored, s.alive, s.critical, s.rate_hz, s.silence_s,
+                         s.packets, s.bytes, s.receive_errors, s.truncated};
+  }
+  status_queues.resize(h.queues.size());
+  for (std::size_t i = 0; i < h.queues.size(); ++i) {
+    const QueueHealth& q = h.queues[i];
+    status_queues[i] = {dds::string_view_of(q.name), dds::string_view_of(q.policy), q.stats.depth, q.stats.high_water,
+                        q.stats.capacity, q.stats.pushed, q.stats.dropped, q.stats.full_alarm};
+  }
+  status_stages.resize(h.threads.size());
+  for (std::size_t i = 0; i < h.threads.size(); ++i) {
+    const ThreadHealth& t = h.threads[i];
+    status_stages[i] = {dds::string_view_of(t.name), t.alive, t.heartbeat_age_s, t.processed, t.errors,
+                        t.measured_latency, t.handover_p50_us, t.handover_p99_us, t.processing_p99_us};
+  }
+  msg.state = !h.all_threads_alive ? cairn_msgs_msg_dds__Status_Constants_STATE_STALLED_
+                                   : (degraded ? cairn_msgs_msg_dds__Status_Constants_STATE_DEGRADED_
+                                               : cairn_msgs_msg_dds__Status_Constants_STATE_OK_);
+  msg.mode = dds::string_view_of(mode);
+  msg.paused = paused;
+  msg.uptime_s = (monotonic_now() - started).to_seconds();
+  dds::point_at(msg.sources, status_sources.data(), status_sources.size());
+  dds::point_at(msg.queues, status_queues.data(), status_queues.size());
+  dds::point_at(msg.stages, status_stages.data(), status_stages.size());
+  msg.cpu_percent = h.process.cpu_percent;
+  msg.rss_bytes = h.process.rss_bytes;
+  msg.threads = h.process.threads;
+  msg.sweeps_published = sweeps_published.load(std::memory_order_relaxed);
+  msg.map_voxels = 0;
+  msg.commands_received = commands_received.load(std::memory_order_relaxed);
+  count_write(status_writer->write(msg), "rt/cairn/status");
+  ++seq_status;
+  status_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const SourceHealth& s : h.sources) names.push_back(s.name);
+    log_line({{"topic", "rt/cairn/status"}, {"seq", seq_status}, {"profile", profile_name}, {"state", msg.state},
+              {"mode", mode}, {"paused", paused}, {"sources", std::move(names)}, {"queues", h.queues.size()},
+              {"stages", h.threads.size()}});
+  }
+}
+
+void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
+  commands_received.fetch_add(1, std::memory_order_relaxed);
+  const std::string requested_mode = c.mode != nullptr ? c.mode : "";
+  const std::string sender = c.sender != nullptr ? c.sender : "";
+  std::uint8_t result = cairn_msgs_msg_dds__CommandAck_Constants_ACCEPTED_;
+  std::string reason;
+  switch (c.kind) {
+    case cairn_msgs_msg_dds__Command_Constants_SET_MODE_: {
+      bool known = false;
+      for (const char* m : kModes) known = known || requested_mode == m;
+      if (known) {
+        mode = requested_mode;
+      } else {
+        result = cairn_msgs_msg_dds__CommandAck_Constants_REJECTED_;
+        reason = "unknown mode '" + requested_mode + "' (manual, explore, return_home, idle, hold)";
+      }
+      break;
+    }
+    case cairn_msgs_msg_dds__Command_Constants_PAUSE_: paused = true; break;
+    case cairn_msgs_msg_dds__Command_Constants_RESUME_: paused = false; break;
+    case cairn_msgs_msg_dds__Command_Constants_GOTO_WAYPOINT_:
+    case cairn_msgs_msg_dds__Command_Constants_SET_SEGMENT_PRIORITY_:
+    case cairn_msgs_msg_dds__Command_Constants_SET_COVERAGE_:
+      result = cairn_msgs_msg_dds__CommandAck_Constants_UNSUPPORTED_;
+      reason = "not executed by this cairnd: waypoints, segment priorities and coverage need the exploration planner";
+      break;
+    default:
+      result = cairn_msgs_msg_dds__CommandAck_Constants_REJECTED_;
+      reason = "unknown command kind " + std::to_string(c.kind);
+  }
+  logger("dds")->info("command {} kind {} from '{}': {}{}", c.command_id, c.kind, sender,
+                      result == cairn_msgs_msg_dds__CommandAck_Constants_ACCEPTED_ ? "accepted" : "refused",
+                      reason.empty() ? "" : " (" + reason + ")");
+  cairn_msgs_msg_dds__CommandAck_ ack{};
+  ack.header.stamp = ros_time(realtime_now());
+  ack.header.frame_id = dds::string_view_of(base_frame);
+  ack.command_id = c.command_id;
+  ack.kind = c.kind;
+  ack.result = result;
+  ack.reason = dds::string_view_of(reason);
+  ack.mode = dds::string_view_of(mode);
+  ack.paused = paused;
+  count_write(ack_writer->write(ack), "rt/cairn/command_ack");
+  ++seq_ack;
+  acks_published.fetch_add(1, std::memory_order_relaxed);
+  log_line({{"topic", "rt/cairn/command_ack"}, {"seq", seq_ack}, {"command_id", c.command_id}, {"kind", c.kind},
+            {"result", result}, {"reason", reason}, {"mode", mode}, {"paused", paused}, {"sender", sender}});
+}
+
+void DdsOutlet::Impl::publish_odometry_now(const OdometrySample& s) {
+  if (!odom_writer) {
+    odom_topic.emplace(participant, "rt/odom", nav_msgs_msg_dds__Odometry__desc);
+    odom_writer.emplace(*odom_topic, dds::default_profile());
+  }
+  static const std::string kOdom = "odom";
+  nav_msgs_msg_dds__Odometry_ msg{};
+  msg.header.stamp = ros_time(s.stamp);
+  msg.header.frame_id = dds::string_view_of(kOdom);
+  msg.child_frame_id = dds::string_view_of(base_frame);
+  set_pose(msg.pose.pose, s.T_odom_base);
+  std::copy(s.pose_covariance.begin(), s.pose_covariance.end(), msg.pose.covariance);
+  msg.twist.twist.linear = {s.linear_velocity_m_s.x(), s.linear_velocity_m_s.y(), s.linear_velocity_m_s.z()};
+  msg.twist.twist.angular = {s.angular_velocity_rad_s.x(), s.angular_velocity_rad_s.y(), s.angular_velocity_rad_s.z()};
+  std::copy(s.twist_covariance.begin(), s.twist_covariance.end(), msg.twist.covariance);
+  count_write(odom_writer->write(msg), "rt/odom");
+  odometry_published.fetch_add(1, std::memory_order_relaxed);
+}
+
+void DdsOutlet::Impl::publish_imu_now(const ImuSlot& s) {
+  if (!imu_writer) {
+    imu_topic.emplace(participant, "rt/imu", sensor_msgs_msg_dds__Imu__desc);
+    imu_writer.emplace(*imu_topic, dds::sensor_data_profile());
+  }
+  sensor_msgs_msg_dds__Imu_ msg{};
+  msg.header.stamp = ros_time(s.sample.device_time.value_or(s.sample.receive_time));
+  msg.header.frame_id = dds::string_view_of(s.frame_id);
+  if (s.sample.orientation) {
+    const Eigen::Quaterniond& q = *s.sample.orientation;
+    msg.orientation = {q.x(), q.y(), q.z(), q.w()};
+  } else {
+    msg.orientation = {0.0, 0.0, 0.0, 1.0};
+    msg.orientation_covariance[0] = -1.0;  // REP 145: orientation unknown
+  }
+  const Eigen::Vector3d& w = s.sample.angular_velocity_rad_s;
+  const Eigen::Vector3d& a = s.sample.linear_acceleration_m_s2;
+  msg.angular_velocity = {w.x(), w.y(), w.z()};
+  msg.linear_acceleration = {a.x(), a.y(), a.z()};
+  count_write(imu_writer->write(msg), "rt/imu");
+  imu_published.fetch_add(1, std::memory_order_relaxed);
+}
+
+bool DdsOutlet::Impl::publish_pending(Time now) {
+  bool did = false;
+  if (const PackedCloud* c = sweep_box.take()) {
+    metrics.handover_latency.record(monotonic_now() - c->offered);
+    const Time t0 = monotonic_now();
+    publish_cloud(*c, *points_writer, sweep_fields, kSweepPointStep, "rt/points", seq_points);
+    sweeps_published.fetch_add(1, std::memory_order_relaxed);
+    metrics.processing_latency.record(monotonic_now() - t0);
+    metrics.processed.fetch_add(1, std::memory_order_relaxed);
+    did = true;
+  }
+  if (const PackedCloud* c = map_box.take()) {
+    publish_cloud(*c, *map_writer, map_fields, kMapPointStep, "rt/map/points", seq_map);
+    maps_published.fetch_add(1, std::memory_order_relaxed);
+    did = true;
+  }
+  if (const OdometrySample* o = odom_box.take()) {
+    publish_odometry_now(*o);
+    did = true;
+  }
+  if (const ImuSlot* i = imu_box.take()) {
+    publish_imu_now(*i);
+    did = true;
+  }
+  if (status_writer && now >= next_status) {
+    if (const HealthSnapshot* h = status_box.take()) {
+      publish_status(*h);
+      next_status = now + Duration::seconds(options.status_period_s);
+      did = true;
+    }
+  }
+  if (command_reader) {
+    did = command_reader->take_each<cairn_msgs_msg_dds__Command_>(
+              [this](const cairn_msgs_msg_dds__Command_& c) { handle_command(c); }) > 0 ||
+          did;
+  }
+  return did;
+}
+
+void DdsOutlet::Impl::run() {
+  metrics.running.store(true);
+  while (!stop_requested.load(std::memory_order_acquire)) {
+    const std::uint32_t epoch = wake.epoch();
+    const Time now = monotonic_now();
+    metrics.beat(now);
+    if (!publish_pending(now)) wake.wait_for(epoch, kIdleWait);
+  }
+  // Final values (e.g. the map offered by the mapping stage's finish()).
+  publish_pending(Time::max());
+  metrics.beat(monotonic_now());
+  metrics.running.store(false);
+}
+
+namespace {
+// Cyclone starts its threads while the participant is created; they inherit this thread's signal mask.
+// cairnd takes SIGINT/SIGTERM synchronously in its supervisor, so no other thread may receive them.
+class ScopedTerminationSignalsBlocked {
+ public:
+  ScopedTerminationSignalsBlocked() {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGINT);
+    sigaddset(&s, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &s, &previous_);
+  }
+  ~ScopedTerminationSignalsBlocked() { pthread_sigmask(SIG_SETMASK, &previous_, nullptr); }
+
+ private:
+  sigset_t previous_;
+};
+
+std::unique_ptr<DdsOutlet::Impl> make_impl(const RobotProfile& profile, std::filesystem::path log_path) {
+  const ScopedTerminationSignalsBlocked blocked;
+  return std::make_unique<DdsOutlet::Impl>(profile, std::move(log_path));
+}
+}  // namespace
+
+DdsOutlet::DdsOutlet(const RobotProfile& profile, std::filesystem::path log_path)
+    : impl_(make_impl(profile, std::move(log_path))) {
+  logger("dds")->info("DDS outlet on domain {} ({}), topics rt/points{}{}{}{}", profile.dds.domain_id,
+                      profile.dds.config_file.empty() ? "Cyclone default config" : profile.dds.config_file.string(),
+                      impl_->map_writer ? ", rt/map/points" : "", impl_->status_writer ? ", rt/cairn/status" : "",
+                      impl_->command_reader ? ", rt/cairn/command(_ack)" : "",
+                      impl_->tf_static_writer ? ", rt/tf_static" : "");
+}
+
+DdsOutlet::~DdsOutlet() { stop(); }
+
+void DdsOutlet::start() {
+  const ScopedTerminationSignalsBlocked blocked;
+  impl_->thread = std::thread([this] { impl_->run(); });
+}
+
+void DdsOutlet::stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->stop_requested.store(true, std::memory_order_release);
+  impl_->wake.notify();
+  impl_->thread.join();
+}
+
+void DdsOutlet::on_sweep(const LidarSweep& sweep) {
+  Impl& m = *impl_;
+  m.sweeps_offered.fetch_add(1, std::memory_order_relaxed);
+  const Time now = monotonic_now();
+  if (m.options.points_max_rate_hz > 0.0) {
+    if (now < m.next_points) return;
+    m.next_points = now + Duration::seconds(1.0 / m.options.points_max_rate_hz);
+  }
+  PackedCloud& slot = m.sweep_box.write_slot();
+  slot.stamp = sweep.cloud.frame_time;
+  slot.offered = now;
+  slot.frame_id = sweep.cloud.frame_id;
+  slot.width = static_cast<std::uint32_t>(sweep.cloud.size());
+  pack_sweep(sweep.cloud, slot.bytes);
+  m.sweep_box.publish();
+  m.wake.notify();
+}
+
+bool DdsOutlet::map_wanted(Time now) {
+  Impl& m = *impl_;
+  if (!m.map_writer) return false;
+  if (now < m.next_map) return false;
+  m.next_map = now + Duration::seconds(m.options.map_points_period_s);
+  return true;
+}
+
+void DdsOutlet::on_map(const mapping::VoxelPointCloudAccumulator& map, Time stamp) {
+  Impl& m = *impl_;
+  if (!m.map_writer) return;
+  PackedCloud& slot = m.map_box.write_slot();
+  slot.stamp = stamp;
+  slot.offered = monotonic_now();
+  slot.frame_id = "map";
+  slot.width = static_cast<std::uint32_t>(map.size());
+  pack_map(map, slot.bytes);
+  m.map_box.publish();
+  m.wake.notify();
+}
+
+void DdsOutlet::offer_status(const HealthSnapshot& snapshot) {
+  impl_->status_box.write_slot() = snapshot;
+  impl_->status_box.publish();
+  impl_->wake.notify();
+}
+
+void DdsOutlet::publish_odometry(const OdometrySample& sample) {
+  impl_->odom_box.write_slot() = sample;
+  impl_->odom_box.publish();
+  impl_->wake.notify();
+}
+
+void DdsOutlet::publish_imu(const ImuSample& sample, const std::string& frame_id) {
+  ImuSlot& slot = impl_->imu_box.write_slot();
+  slot.sample = sample;
+  slot.frame_id = frame_id;
+  impl_->imu_box.publish();
+  impl_->wake.notify();
+}
+
+StageMetrics& DdsOutlet::metrics() { return impl_->metrics; }
+
+DdsOutletStats DdsOutlet::stats() const {
+  const Impl& m = *impl_;
+  return DdsOutletStats{m.sweeps_published.load(), m.sweeps_offered.load(),    m.maps_published.load(),
+                        m.status_published.load(), m.odometry_published.load(), m.imu_published.load(),
+                        m.commands_received.load(), m.acks_published.load(),   m.write_errors.load()};
+}
+
+}  // namespace cairn::daemon

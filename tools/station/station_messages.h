@@ -1,0 +1,34 @@
+#pragma once
+// cairn-station's views of the samples it receives: JSON with the same keys the daemon's --dds-log uses
+// (so tests can compare both), and the PLY export of a received map cloud.
+
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cairn_msgs/msg/CommandAck.h"
+#include "cairn_msgs/msg/Status.h"
+#include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/Imu.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+#include "tf2_msgs/msg/TFMessage.h"
+
+namespace cairn::station {
+
+nlohmann::json to_json(const sensor_msgs_msg_dds__PointCloud2_& m);
+nlohmann::json to_json(const tf2_msgs_msg_dds__TFMessage_& m);
+nlohmann::json to_json(const cairn_msgs_msg_dds__Status_& m);
+nlohmann::json to_json(const cairn_msgs_msg_dds__CommandAck_& m);
+nlohmann::json to_json(const nav_msgs_msg_dds__Odometry_& m);
+nlohmann::json to_json(const sensor_msgs_msg_dds__Imu_& m);
+
+// One screen of a Status sample for `cairn-station status`.
+std::string status_screen(const cairn_msgs_msg_dds__Status_& m);
+
+// Writes the x, y, z (and intensity, when present) float32 fields of a little-endian PointCloud2 as a
+// binary PLY (cairn's map layout). Returns the number of points written; throws on a cloud without
+// float32 x/y/z or on an I/O error.
+std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path);
+
+}  // namespace cairn::station
