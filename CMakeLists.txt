@@ -16,6 +16,8 @@ option(CAIRN_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(CAIRN_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CAIRN_BUILD_TESTS "Build the test suite" ON)
 option(CAIRN_BUILD_BENCHMARKS "Build the benchmarks in tools/bench" ON)
+option(CAIRN_BUILD_SIM "Build the simulator (tools/sim, needs Embree and assimp)" ON)
+option(CAIRN_BUILD_INTEGRATION_TESTS "Build the whole-process tests in tests/integration (need the tools)" ON)
 
 include(cmake/CairnWarnings.cmake)
 include(cmake/CairnDependencies.cmake)
