@@ -1,5 +1,6 @@
 // cairn map: offline 2D SLAM of a CARMEN log (FLASER/ROBOTLASER1 + ODOM), writes the trajectory as TUM
-// (one line per input scan, input order) and optionally the map image and a run summary.
+// (one line per input scan, input order) and optionally the map image and a run summary. MCAP raw
+// recordings go to the 3D mode (map_3d.h).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "cairn/mapping/slam2d/slam_2d.h"
 #include "cairn/mapping/slam2d/slam_2d_options.h"
 #include "commands.h"
+#include "map_3d.h"
 
 namespace cairn::cli {
 namespace {
@@ -35,6 +37,7 @@ struct MapArguments {
   std::optional<unsigned> threads;    // overrides loop_closure.threads
   bool no_loop_closure = false;
   bool quiet = false;
+  Map3dArguments three_d;             // flags of the MCAP (3D) mode
 };
 
 double cpu_seconds() {
@@ -64,9 +67,14 @@ std::filesystem::path default_slam_config(const std::filesystem::path& profile) 
 int run_map(const MapArguments& a) {
   const auto wall_start = std::chrono::steady_clock::now();
   if (starts_with_mcap_magic(a.log)) {
-    fmt::print(stderr, "cairn map: {} is an MCAP recording; only 2D CARMEN logs are mapped for now "
-                       "(3D mapping comes with the odometry work)\n", a.log.string());
-    return 2;
+    // A raw recording (cairnd, cairn import, cairn-sim): 3D lidar-inertial odometry.
+    Map3dArguments three_d = a.three_d;
+    three_d.recording = a.log;
+    three_d.profile = a.profile;
+    three_d.trajectory = a.trajectory;
+    if (!a.map_dir.empty()) three_d.map_dir = a.map_dir;
+    three_d.quiet = a.quiet;
+    return run_map_3d(three_d);
   }
   const daemon::RobotProfile profile = daemon::load_robot_profile(a.profile);
   const daemon::SourceOptions* laser = nullptr;
@@ -74,7 +82,7 @@ int run_map(const MapArguments& a) {
     if (s.device == daemon::DeviceKind::kCarmenLaserLog) laser = &s;
   }
   if (laser == nullptr) {
-    fmt::print(stderr, "cairn map: profile {} has no carmen_laser_log source; 3D mapping comes with the odometry work\n",
+    fmt::print(stderr, "cairn map: profile {} has no carmen_laser_log source (3D mapping reads MCAP raw recordings)\n",
                a.profile.string());
     return 2;
   }
@@ -179,12 +187,15 @@ int run_map(const MapArguments& a) {
 }  // namespace
 
 void add_map_command(CLI::App& app, Action& run) {
-  auto* cmd = app.add_subcommand("map", "Map a 2D CARMEN log (plain or .gz) offline: TUM trajectory, map image, summary");
+  auto* cmd = app.add_subcommand("map", "Map offline: a 2D CARMEN log (plain or .gz) or a 3D MCAP raw recording; "
+                                        "TUM trajectory, map, summary");
   auto a = std::make_shared<MapArguments>();
-  cmd->add_option("log", a->log, "CARMEN log (FLASER / ROBOTLASER1 + ODOM), plain or gzip")
+  cmd->add_option("log", a->log, "CARMEN log (FLASER / ROBOTLASER1 + ODOM, plain or gzip) or MCAP raw recording")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--profile", a->profile, "Robot profile with a carmen_laser_log source (e.g. config/profiles/laser-2d.yaml)")
+  cmd->add_option("--profile", a->profile,
+                  "Robot profile: a carmen_laser_log source for 2D logs (config/profiles/laser-2d.yaml), the profile "
+                  "a recording was made with for MCAP (e.g. config/profiles/sim.yaml)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--slam-config", a->slam_config,
@@ -200,9 +211,11 @@ void add_map_command(CLI::App& app, Action& run) {
       ->check(CLI::Range(1U, 256U));
   cmd->add_flag("--no-loop-closure", a->no_loop_closure, "Local SLAM only (odometry + scan-to-submap matching)");
   cmd->add_flag("--quiet", a->quiet, "No progress lines");
+  add_map_3d_options(*cmd, a->three_d);
   cmd->footer("The SLAM never reads the FLASER pose fields nor the ODOM line written right after each scan in the\n"
               "Radish corrected logs (both hold the reference solution). Odometry is associated to scans by file\n"
-              "order. MCAP / 3D input is not mapped yet (3D mapping comes with the odometry work).");
+              "order. An MCAP raw recording is mapped in 3D by lidar-inertial odometry (--discrete, --duration-s,\n"
+              "--sweep-poses apply to that mode only).");
   cmd->callback([a, &run] { run = [a] { return run_map(*a); }; });
 }
 

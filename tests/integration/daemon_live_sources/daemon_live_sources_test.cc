@@ -15,6 +15,8 @@
 #include "cairn/daemon/raw_recording_writer.h"
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/drivers/can/can_frame.h"
+#include "cairn/drivers/gpio/gpio_edge_record.h"
+#include "cairn/drivers/velodyne/vlp16_room_generator.h"
 #include "process_runner.h"
 
 namespace cairn {
@@ -177,6 +179,96 @@ TEST(DaemonLiveSources, LockstepReplayOfMeasurementsIsReproducible) {
     summaries[static_cast<std::size_t>(run)] = s.at("imu").dump() + s.at("track_encoders").dump() + s.at("measurements").dump();
   }
   EXPECT_EQ(summaries[0], summaries[1]);
+}
+
+// A VLP-16 on the tilted actuated mount whose angle comes from GPIO index pulses (one rising edge per
+// turn, a falling edge half-way that must be ignored), replayed: the GPIO stage hands the pulses to the
+// lidar stage, which assembles a sweep per half turn from the first pulse on.
+constexpr const char* kActuatedProfile = R"yaml(description: "VLP-16 on a GPIO-indexed spinning mount (integration test)"
+sources:
+  - name: vlp16
+    device: velodyne_vlp16
+    udp:
+      streams:
+        - {name: data, port: 2368}
+        - {name: position, port: 8308}
+    expected_rate_hz: 754
+    mount: {translation_m: [0.1, 0.0, 0.55], rotation_rpy_deg: [0.0, 45.0, 0.0]}
+    actuated_mount:
+      tilt_deg: 45
+      nominal_rate_hz: 2.0
+      angle_source: gpio_index_pulse
+      index_source: actuator_index
+      sweep_turns: 0.5
+  - name: actuator_index
+    device: gpio_index_pulse
+    gpio: {chip: gpiochip0, line: 17, edge: rising}
+    expected_rate_hz: 2
+    queue: {depth: 64, overflow: never_drop}
+realtime: {enabled: false}
+)yaml";
+
+TEST(DaemonLiveSources, GpioIndexPulsesDriveTheActuatedSweepAssembly) {
+  const fs::path dir = fresh_temp_dir("daemon_live_sources_gpio");
+  const fs::path profile_path = dir / "actuated.yaml";
+  std::ofstream(profile_path) << kActuatedProfile;
+  const daemon::RobotProfile profile = daemon::load_robot_profile(profile_path);
+  const daemon::RawStreamTable streams(profile);
+  const auto data = streams.find_by_topic("/vlp16/data");
+  const auto position = streams.find_by_topic("/vlp16/position");
+  const auto pulses = streams.find_by_topic("/actuator_index/data");
+  ASSERT_TRUE(data && position && pulses) << "stream topics changed";
+  drivers::Vlp16RoomGeneratorOptions room;
+  room.duration_s = 1.6;
+  const Time t0 = room.start_time;
+  int rising = 0;
+  {
+    daemon::RawRecordingWriter writer(dir / "input.mcap", profile, streams, /*deterministic=*/true);
+    // Edges every 0.25 s from 0.1 s: rising at 0.1, 0.6, 1.1 s (one per 0.5 s turn), falling between.
+    std::vector<std::pair<Time, bool>> edges;
+    for (int k = 0; k < 6; ++k) edges.emplace_back(t0 + Duration::seconds(0.1 + 0.25 * k), k % 2 == 0);
+    std::size_t next_edge = 0;
+    const auto write_edges_until = [&](Time t) {
+      while (next_edge < edges.size() && edges[next_edge].first <= t) {
+        drivers::GpioEdgeRecord record;
+        record.edge.event_time = edges[next_edge].first;
+        record.edge.receive_time = edges[next_edge].first + Duration::microseconds(40);
+        record.edge.line = 17;
+        record.edge.direction = edges[next_edge].second ? GpioEdge::Direction::kRising : GpioEdge::Direction::kFalling;
+        std::array<std::byte, 32> bytes{};
+        ASSERT_TRUE(drivers::encode_gpio_edge_record(record, bytes).ok());
+        writer.write(*pulses, record.edge.receive_time, bytes);
+        rising += edges[next_edge].second ? 1 : 0;
+        ++next_edge;
+      }
+    };
+    drivers::Vlp16RoomGenerator::generate(room, [&](Time receive, std::uint16_t port, std::span<const std::byte> payload) {
+      write_edges_until(receive);
+      writer.write(port == room.data_port ? *data : *position, receive, payload);
+    });
+    write_edges_until(Time::max());
+    writer.close();
+  }
+  ASSERT_EQ(rising, 3);
+  const int status = run_to_completion({kCairnd.string(), "--config", profile_path.string(), "--replay",
+                                        (dir / "input.mcap").string(), "--lockstep", "--no-map", "--output-dir",
+                                        (dir / "out").string()},
+                                       dir / "cairnd", std::chrono::seconds(30));
+  ASSERT_EQ(status, 0) << read_file(dir / "cairnd.err");
+  const nlohmann::json s = nlohmann::json::parse(read_file(dir / "out/summary.json"));
+  const nlohmann::json& gpio = s.at("gpio").at("decode.actuator_index");
+  EXPECT_EQ(gpio.at("records").get<int>(), 6) << gpio.dump(2);
+  EXPECT_EQ(gpio.at("pulses").get<int>(), 3) << gpio.dump(2);
+  EXPECT_EQ(gpio.at("other_direction").get<int>(), 3) << gpio.dump(2);
+  EXPECT_EQ(gpio.at("decode_errors").get<int>(), 0);
+  const nlohmann::json& lidar = s.at("lidar").at("decode.vlp16");
+  const nlohmann::json& actuated = lidar.at("actuated");
+  EXPECT_EQ(actuated.at("index_pulses_accepted").get<int>(), 3) << lidar.dump(2);
+  EXPECT_NEAR(actuated.at("period_s").get<double>(), 0.5, 1e-3) << lidar.dump(2);
+  // Only the points before the first pulse (0.1 s of 754 packets/s x 384 points) have no angle.
+  EXPECT_LE(actuated.at("points_without_angle").get<int>(), 80 * 384) << lidar.dump(2);
+  EXPECT_GE(lidar.at("sweeps").get<int>(), 2) << lidar.dump(2);
+  EXPECT_EQ(lidar.at("decode_errors").get<int>(), 0) << lidar.dump(2);
 }
 
 TEST(DaemonLiveSources, LiveCanSourceWithoutSocketCanReportsWhy) {

@@ -21,6 +21,7 @@
 #include "cairn/core/packet_pool.h"
 #include "cairn/daemon/dds_outlet.h"
 #include "cairn/daemon/actuator_angle_feed.h"
+#include "cairn/daemon/gpio_edge_stage.h"
 #include "cairn/daemon/can_track_encoder_stage.h"
 #include "cairn/daemon/device_source.h"
 #include "cairn/daemon/health_monitor.h"
@@ -58,7 +59,7 @@ std::optional<std::uint16_t> ouster_data_stream(const SourceOptions& s, const Ra
 }
 
 // Which decoder stage a source gets in this build (none: its bytes are only recorded).
-enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar };
+enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar, kGpioEdges };
 
 DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams) {
   if (is_velodyne(s.device)) return DecoderKind::kVelodyne;
@@ -67,6 +68,7 @@ DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams) {
     case DeviceKind::kXsensMti: return DecoderKind::kXsens;
     case DeviceKind::kCanopenTrackEncoders: return DecoderKind::kCanTracks;
     case DeviceKind::kTiMmwaveRadar: return DecoderKind::kTiRadar;
+    case DeviceKind::kGpioIndexPulse: return DecoderKind::kGpioEdges;
     default: return DecoderKind::kNone;
   }
 }
@@ -135,6 +137,7 @@ struct Pipeline {
   std::vector<NamedStage<XsensStage>> xsens_stages;
   std::vector<NamedStage<CanTrackEncoderStage>> can_stages;
   std::vector<NamedStage<TiMmwaveRadarStage>> radar_stages;
+  std::vector<NamedStage<GpioEdgeStage>> gpio_stages;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<ImuSample>>>> imu_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<TrackEncoderSample>>>> track_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<RadarDetections>>>> radar_queues;
@@ -313,6 +316,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
         thread->set_stage(std::move(stage));
         break;
       }
+      case DecoderKind::kGpioEdges: {
+        auto stage = std::make_unique<GpioEdgeStage>(s, q, *p.pools[i], feed_of(s.name));
+        p.gpio_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
       case DecoderKind::kNone: break;
     }
     p.fanouts[i]->add_consumer(q);
@@ -454,6 +463,12 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                         {"frames_lost", s.frames_lost}, {"garbage_bytes", s.garbage_bytes},
                         {"truncated_frames", s.truncated_frames}, {"missed_frames", s.missed_frames},
                         {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)}};
+  }
+  for (const auto& [name, stage] : p.gpio_stages) {
+    const GpioEdgeStageStats s = stage->stats();
+    j["gpio"][name] = {{"records", s.records}, {"pulses", s.pulses}, {"other_direction", s.other_direction},
+                       {"feed_overflows", s.feed_overflows}, {"decode_errors", s.decode_errors},
+                       {"errors_by_reason", reasons_json(s.errors_by_reason)}};
   }
   if (p.measurement_sink) {
     for (const MeasurementStreamStats& m : p.measurement_sink->stats()) {

@@ -1,0 +1,11 @@
+# 3D odometry of a simulated recording (cairn-sim ramps, 6 s): RPE over 0.5 s windows vs ground truth.
+cairn_add_gtest(map_3d_ramps_test SOURCES map_3d_ramps_test.cc LIBS cairn_daemon LABELS integration)
+target_compile_definitions(map_3d_ramps_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+add_dependencies(map_3d_ramps_test cairn-sim)
+
+# cairn-map-3d: the 3D mode of `cairn map` as a stand-alone runner for tools/bench/odometry-3d (until
+# `cairn map` dispatches MCAP inputs to run_map_3d).
+add_executable(cairn-map-3d map_3d_runner.cc ${CMAKE_SOURCE_DIR}/tools/cli/map_3d.cc)
+target_include_directories(cairn-map-3d PRIVATE ${CMAKE_SOURCE_DIR}/tools/cli)
+target_link_libraries(cairn-map-3d PRIVATE cairn_daemon CLI11::CLI11 nlohmann_json::nlohmann_json)
+cairn_target_defaults(cairn-map-3d)

@@ -1,0 +1,68 @@
+#pragma once
+// Offline 3D mapping of a raw recording (issue 6 item 6): reads an MCAP recording made with a robot
+// profile (RawRecordingWriter layout: one channel per raw stream, log time = receive time), decodes
+//  - the lidar source with an actuated mount (Velodyne packets → ActuatedSweepAssembler, angle from
+//    constant_speed as in VelodyneStage: θ = 2π·nominal_rate_hz·(t − t₀) from the first data packet;
+//    packet time from the device counter through a DeviceClockModel, as the stage does),
+//  - the Xsens IMU (Xbus frames → MTData2 → ImuSample at its receive time),
+//  - the CANopen track encoders (CAN wire frames → TrackEncoderSample),
+// in file order (the recording's receive-time order), and runs WheelInertialOdometry (no solver
+// thread, so the result is deterministic) and LidarInertialOdometry with the WIO pose as its
+// odometry function. A sweep is registered once the WIO has IMU data up to the sweep's end (or at the
+// end of the recording).
+//
+// Outputs: one T_local_base per sweep end; optionally T_local_base at every IMU sample time from the
+// LIO's continuous trajectory (pose_at, after the sweep covering it was registered); optionally the
+// merged map: every registered sweep, each point placed by the LIO trajectory at its own time, into a
+// VoxelPointCloudAccumulator (the profile's mapping.voxel_size_m / max_points) written as map.ply.
+//
+// Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is not
+// constant_speed (index pulses / CAN encoder angles are not replayed here), and Ouster lidars.
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+
+#include "cairn/core/result.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/estimation/lidar_inertial_odometry.h"
+#include "cairn/estimation/wheel_inertial_odometry.h"
+#include "cairn/mapping/evaluation/tum_trajectory.h"
+
+namespace cairn::daemon {
+
+struct RecordingMapper3dOptions {
+  estimation::LidarInertialOdometryOptions lio;  // continuous_time is overridden by `discrete`
+  estimation::WheelInertialOdometryOptions wio;  // T_base_imu is taken from the profile's IMU mount
+  bool discrete = false;                         // one pose per sweep (LIO ablation)
+  std::optional<double> duration_limit_s;        // stop this long after the first message
+  bool poses_at_imu_rate = true;                 // also fill RecordingMapper3dResult::imu_rate_poses
+  std::filesystem::path map_dir;                 // empty: no map; else writes <map_dir>/map.ply
+};
+
+// The defaults used by `cairn map` for a profile: LIO/WIO library defaults, threaded_solver = false,
+// T_base_imu from the profile's first xsens_mti source.
+RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile& profile);
+
+struct RecordingMapper3dResult {
+  mapping::Trajectory3d sweep_poses;      // T_local_base at each sweep end
+  mapping::Trajectory3d imu_rate_poses;   // T_local_base at IMU sample times once the WIO is initialised
+  std::size_t sweeps = 0;
+  std::size_t registered_sweeps = 0;
+  std::uint64_t lidar_packets = 0;
+  std::uint64_t imu_samples = 0;
+  std::uint64_t track_samples = 0;
+  std::uint64_t decode_errors = 0;        // lidar packets, Xbus frames and CAN frames rejected
+  std::size_t map_points = 0;             // voxels in map.ply
+  double recording_duration_s = 0.0;      // first to last message used
+  double wall_time_s = 0.0;
+  double solve_time_s = 0.0;              // sum of the LIO solve times
+};
+
+// Error when the file is no readable MCAP, the profile lacks a supported lidar, an IMU or the tracks,
+// or the recording has none of their channels.
+Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& recording, const RobotProfile& profile,
+                                                 const RecordingMapper3dOptions& options);
+
+}  // namespace cairn::daemon

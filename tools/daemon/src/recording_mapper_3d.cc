@@ -1,0 +1,378 @@
+#include "cairn/daemon/recording_mapper_3d.h"
+
+#include <algorithm>
+#include <chrono>
+#include <deque>
+#include <exception>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "cairn/core/device_clock_model.h"
+#include "cairn/core/mcap_reader.h"
+#include "cairn/core/point_cloud.h"
+#include "cairn/daemon/raw_stream_table.h"
+#include "cairn/drivers/can/track_encoder_decoder.h"
+#include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
+#include "cairn/drivers/velodyne/actuator_angle_model.h"
+#include "cairn/drivers/velodyne/velodyne_packet_decoder.h"
+#include "cairn/drivers/velodyne/velodyne_time_reconstructor.h"
+#include "cairn/drivers/xsens/xsens_frame_parser.h"
+#include "cairn/drivers/xsens/xsens_imu_sample.h"
+#include "cairn/drivers/xsens/xsens_mtdata2_decoder.h"
+#include "cairn/drivers/xsens/xsens_xbus_frame.h"
+#include "cairn/mapping/point_cloud_ply.h"
+#include "cairn/mapping/voxel_point_cloud_accumulator.h"
+
+namespace cairn::daemon {
+namespace {
+
+constexpr std::size_t kVelodyneDataBytes = 1206;
+constexpr std::size_t kMaxPendingSweeps = 3;            // register anyway when the IMU lags this far
+constexpr std::int64_t kMapPoseBucketNs = 2'000'000;   // map points share the pose of their 2 ms bucket
+
+bool is_velodyne(DeviceKind d) {
+  return d == DeviceKind::kVelodyneVlp16 || d == DeviceKind::kVelodyneVlp32c || d == DeviceKind::kVelodyneHdl32e;
+}
+
+drivers::VelodyneModel model_of(DeviceKind device) {
+  switch (device) {
+    case DeviceKind::kVelodyneVlp32c: return drivers::VelodyneModel::kVlp32c;
+    case DeviceKind::kVelodyneHdl32e: return drivers::VelodyneModel::kHdl32e;
+    default: return drivers::VelodyneModel::kVlp16;
+  }
+}
+
+const SourceOptions* first_source(const RobotProfile& profile, bool (*match)(const SourceOptions&)) {
+  for (const SourceOptions& s : profile.sources) {
+    if (match(s)) return &s;
+  }
+  return nullptr;
+}
+
+bool is_actuated_velodyne(const SourceOptions& s) { return is_velodyne(s.device) && s.actuated_mount.has_value(); }
+bool is_xsens(const SourceOptions& s) { return s.device == DeviceKind::kXsensMti; }
+bool is_tracks(const SourceOptions& s) { return s.device == DeviceKind::kCanopenTrackEncoders; }
+
+drivers::VelodyneDecoderOptions decoder_options(const SourceOptions& source) {
+  drivers::VelodyneDecoderOptions o;
+  if (source.lidar) {
+    o.min_range_m = source.lidar->min_range_m;
+    o.max_range_m = source.lidar->max_range_m;
+  }
+  return o;
+}
+
+drivers::ActuatedSweepAssemblerOptions actuated_options(const SourceOptions& source) {
+  drivers::ActuatedSweepAssemblerOptions o;
+  o.base_from_actuator = source.actuated_mount->T_base_actuator;
+  o.base_from_sensor_at_zero = source.T_base_sensor;
+  o.sweep_turns = source.actuated_mount->sweep_turns;
+  const double seconds = source.actuated_mount->sweep_turns / source.actuated_mount->nominal_rate_hz;
+  o.capacity_points = static_cast<std::size_t>(std::min(4.0e6, 320000.0 * seconds * 1.3));
+  return o;
+}
+
+drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mount) {
+  drivers::ActuatorAngleModelOptions o;
+  o.nominal_rate_hz = mount.nominal_rate_hz;
+  return o;
+}
+
+drivers::TrackEncoderConfig track_config(const SourceOptions& source) {
+  if (source.track_encoders) return *source.track_encoders;
+  return drivers::make_canopen_tpdo_config(drivers::CanopenTpdoPreset{});
+}
+
+struct PendingSweep {
+  Time start;
+  Time end;
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::int64_t> offsets_ns;
+};
+
+enum class Role : std::uint8_t { kNone, kLidar, kImu, kTracks };
+
+class Mapper final : public drivers::XbusFrameSink {
+ public:
+  Mapper(const SourceOptions& lidar, const SourceOptions& imu, const SourceOptions& tracks,
+         const RobotProfile& profile, const RecordingMapper3dOptions& options)
+      : options_(options),
+        lidar_(lidar),
+        wio_(wio_options(options, imu)),
+        lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }),
+        decoder_(drivers::VelodyneCalibration::builtin(model_of(lidar.device)), decoder_options(lidar)),
+        unwrap_(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
+        assembler_(actuated_options(lidar)),
+        angles_(angle_options(*lidar.actuated_mount)),
+        tracks_(track_config(tracks)),
+        sensor_origin_(drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator,
+                                                                         lidar.T_base_sensor, 0.0)
+                           .translation()) {
+    points_.reserve(drivers::VelodynePacketDecoder::kMaxPointsPerPacket);
+    if (!options.map_dir.empty()) {
+      mapping::VoxelAccumulatorOptions map;
+      map.voxel_size_m = profile.mapping.voxel_size_m;
+      map.max_points = profile.mapping.max_points;
+      map.min_range_m = lidar.lidar ? lidar.lidar->min_range_m : 0.3;
+      map.max_range_m = lidar.lidar ? lidar.lidar->max_range_m : 120.0;
+      map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(map);
+    }
+  }
+
+  void add_lidar(Time receive_time, std::span<const std::byte> bytes) {
+    if (bytes.size() != kVelodyneDataBytes) return;  // position packets (and anything else) are not needed
+    points_.clear();
+    const auto info = decoder_.decode(bytes, drivers::VelodyneReturnSelection::kAll, points_);
+    if (!info) {
+      ++result_.decode_errors;
+      return;
+    }
+    ++result_.lidar_packets;
+    const Time device_time = unwrap_.reconstruct(info->timestamp_us_past_hour, receive_time);
+    clock_.observe(device_time, receive_time);
+    const Time packet_time = clock_.to_host(device_time).value_or(receive_time);
+    // constant_speed, as VelodyneStage: θ = 2π·rate·(t − t₀) from the first data packet.
+    if (!angle_start_) angle_start_ = packet_time;
+    const double angle =
+        2.0 * std::numbers::pi * lidar_.actuated_mount->nominal_rate_hz * (packet_time - *angle_start_).to_seconds();
+    (void)angles_.add_encoder_sample(packet_time, angle);
+    assembler_.add_packet(packet_time, points_, angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
+      queue_sweep(c);
+    });
+    drain(false);
+  }
+
+  void add_imu_bytes(Time receive_time, std::span<const std::byte> bytes) {
+    imu_receive_time_ = receive_time;
+    parser_.feed(bytes, *this);
+    drain(false);
+  }
+
+  void add_tracks(Time receive_time, std::span<const std::byte> bytes) {
+    const auto sample = tracks_.decode(bytes, receive_time);
+    if (!sample) {
+      ++result_.decode_errors;
+      return;
+    }
+    if (*sample && wio_.add_track_encoders(**sample)) ++result_.track_samples;
+  }
+
+  void finish() {
+    parser_.finish(*this);
+    assembler_.flush(angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) { queue_sweep(c); });
+    drain(true);
+  }
+
+  Result<void> write_map() {
+    if (!map_) return {};
+    try {
+      std::filesystem::create_directories(options_.map_dir);
+      mapping::write_ply_binary(options_.map_dir / "map.ply", *map_);
+    } catch (const std::exception& e) {
+      return Error{std::string("writing the map: ") + e.what()};
+    }
+    result_.map_points = map_->size();
+    return {};
+  }
+
+  RecordingMapper3dResult& result() { return result_; }
+
+  void on_frame(const drivers::XbusFrame& frame) override {
+    if (frame.mid != drivers::xbus_mid::kMtData2) return;
+    (void)drivers::decode_xsens_mtdata2(frame.payload, message_);
+    const std::optional<ImuSample> sample = drivers::to_imu_sample(message_, imu_receive_time_, &sample_time_);
+    if (!sample) return;
+    if (wio_.add_imu(*sample)) {
+      ++result_.imu_samples;
+      // Poses only once the WIO is initialised: before, neither estimator knows the motion.
+      if (options_.poses_at_imu_rate && wio_.latest()) imu_times_.push_back(sample->receive_time);
+    }
+  }
+  void on_rejection(const drivers::XbusRejection&) override { ++result_.decode_errors; }
+
+ private:
+  static estimation::WheelInertialOdometryOptions wio_options(const RecordingMapper3dOptions& o,
+                                                              const SourceOptions& imu) {
+    estimation::WheelInertialOdometryOptions w = o.wio;
+    w.threaded_solver = false;
+    w.tracks.T_base_imu = imu.T_base_sensor;
+    return w;
+  }
+  static estimation::LidarInertialOdometryOptions lio_options(const RecordingMapper3dOptions& o) {
+    estimation::LidarInertialOdometryOptions l = o.lio;
+    l.continuous_time = !o.discrete;
+    return l;
+  }
+
+  void queue_sweep(const PointCloud& cloud) {
+    if (cloud.size() == 0) return;
+    PendingSweep s;
+    s.start = cloud.frame_time;
+    s.points = cloud.positions();
+    s.offsets_ns = cloud.time_offsets_ns();
+    const std::int64_t last = *std::max_element(s.offsets_ns.begin(), s.offsets_ns.end());
+    if (last <= 0) return;  // a single instant: nothing to register over
+    s.end = s.start + Duration::nanoseconds(last);
+    pending_.push_back(std::move(s));
+  }
+
+  // Registers queued sweeps once the WIO covers their end (or unconditionally at the end).
+  void drain(bool force) {
+    while (!pending_.empty()) {
+      const std::optional<estimation::OdometryState> latest = wio_.latest();
+      const bool covered = latest && latest->time >= pending_.front().end;
+      if (!force && !covered && pending_.size() <= kMaxPendingSweeps) return;
+      register_sweep(pending_.front());
+      pending_.pop_front();
+    }
+  }
+
+  void register_sweep(const PendingSweep& s) {
+    ++result_.sweeps;
+    estimation::LidarSweepInput in;
+    in.start_time = s.start;
+    in.end_time = s.end;
+    in.points_in_base = s.points;
+    in.time_offsets_ns = s.offsets_ns;
+    in.sensor_origin_in_base = sensor_origin_;
+    const Result<estimation::LidarOdometryResult> r = lio_.add_sweep(in);
+    if (!r) {
+      ++result_.decode_errors;
+      return;
+    }
+    if (r->registered) ++result_.registered_sweeps;
+    result_.solve_time_s += r->solve_time_s;
+    result_.sweep_poses.push_back({r->time, r->T_local_base});
+    while (!imu_times_.empty() && imu_times_.front() <= r->time) {
+      if (const auto pose = lio_.pose_at(imu_times_.front())) result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
+      imu_times_.pop_front();
+    }
+    if (map_) insert_into_map(s, r->T_local_base);
+  }
+
+  // Each point placed at its own time by the LIO trajectory, expressed in the base frame at the sweep end.
+  void insert_into_map(const PendingSweep& s, const Rigid3d& T_local_end) {
+    const Rigid3d T_end_local = T_local_end.inverse();
+    cloud_.clear();
+    cloud_.reserve(s.points.size());
+    cloud_.frame_time = s.end;
+    std::int64_t bucket = -1;
+    Rigid3d T_end_point;
+    for (std::size_t i = 0; i < s.points.size(); ++i) {
+      const std::int64_t b = s.offsets_ns[i] / kMapPoseBucketNs;
+      if (b != bucket) {
+        bucket = b;
+        const auto pose = lio_.pose_at(s.start + Duration::nanoseconds(b * kMapPoseBucketNs));
+        T_end_point = pose ? T_end_local * *pose : Rigid3d();
+      }
+      cloud_.push_back(T_end_point * s.points[i], 0, 0.0F, 0);
+    }
+    map_->insert(cloud_, T_local_end);
+  }
+
+  const RecordingMapper3dOptions& options_;
+  const SourceOptions& lidar_;
+  estimation::WheelInertialOdometry wio_;
+  estimation::LidarInertialOdometry lio_;
+  drivers::VelodynePacketDecoder decoder_;
+  drivers::VelodyneTimeReconstructor unwrap_;
+  DeviceClockModel clock_;
+  drivers::ActuatedSweepAssembler assembler_;
+  drivers::ActuatorAngleModel angles_;
+  std::optional<Time> angle_start_;
+  std::vector<drivers::VelodynePoint> points_;
+  drivers::XbusFrameParser parser_;
+  drivers::XsensSampleTimeUnwrapper sample_time_;
+  drivers::XsensMtData2 message_;
+  Time imu_receive_time_;
+  drivers::TrackEncoderDecoder tracks_;
+  Eigen::Vector3d sensor_origin_;
+  std::deque<PendingSweep> pending_;
+  std::deque<Time> imu_times_;
+  std::unique_ptr<mapping::VoxelPointCloudAccumulator> map_;
+  PointCloud cloud_;
+  RecordingMapper3dResult result_;
+};
+
+}  // namespace
+
+RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile& profile) {
+  RecordingMapper3dOptions o;
+  o.wio.threaded_solver = false;
+  if (const SourceOptions* imu = first_source(profile, is_xsens)) o.wio.tracks.T_base_imu = imu->T_base_sensor;
+  return o;
+}
+
+Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& recording, const RobotProfile& profile,
+                                                 const RecordingMapper3dOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const SourceOptions* lidar = first_source(profile, is_actuated_velodyne);
+  const SourceOptions* imu = first_source(profile, is_xsens);
+  const SourceOptions* tracks = first_source(profile, is_tracks);
+  if (lidar == nullptr) return Error{"profile " + profile.name + " has no Velodyne source on an actuated mount"};
+  if (lidar->actuated_mount->angle_source != "constant_speed") {
+    return Error{"actuated mount angle_source " + lidar->actuated_mount->angle_source +
+                 " is not replayed offline yet (only constant_speed)"};
+  }
+  if (imu == nullptr) return Error{"profile " + profile.name + " has no xsens_mti source"};
+  if (tracks == nullptr) return Error{"profile " + profile.name + " has no canopen_track_encoders source"};
+
+  std::unique_ptr<McapReader> reader;
+  try {
+    reader = std::make_unique<McapReader>(recording);
+  } catch (const std::exception& e) {
+    return Error{e.what()};
+  }
+  const RawStreamTable streams(profile);
+  std::vector<Role> roles;
+  bool have[4] = {false, false, false, false};
+  for (const McapChannel& c : reader->channels()) {
+    if (c.id >= roles.size()) roles.resize(static_cast<std::size_t>(c.id) + 1, Role::kNone);
+    const std::optional<std::uint16_t> id = streams.find_by_topic(c.topic);
+    if (!id) continue;
+    const std::string& source = streams[*id].source_name;
+    Role role = Role::kNone;
+    if (source == lidar->name) role = Role::kLidar;
+    if (source == imu->name) role = Role::kImu;
+    if (source == tracks->name) role = Role::kTracks;
+    roles[c.id] = role;
+    have[static_cast<int>(role)] = true;
+  }
+  if (!have[static_cast<int>(Role::kLidar)] || !have[static_cast<int>(Role::kImu)] ||
+      !have[static_cast<int>(Role::kTracks)]) {
+    return Error{recording.string() + " lacks a channel of the lidar, IMU or track source of profile " + profile.name};
+  }
+
+  std::unique_ptr<Mapper> mapper;
+  try {
+    mapper = std::make_unique<Mapper>(*lidar, *imu, *tracks, profile, options);
+  } catch (const std::exception& e) {
+    return Error{std::string("options: ") + e.what()};
+  }
+  std::optional<Time> first;
+  Time last;
+  const auto visit = [&](const McapMessageView& m) {
+    if (!first) first = m.log_time;
+    if (options.duration_limit_s && (m.log_time - *first).to_seconds() > *options.duration_limit_s) return false;
+    last = m.log_time;
+    switch (m.channel_id < roles.size() ? roles[m.channel_id] : Role::kNone) {
+      case Role::kLidar: mapper->add_lidar(m.log_time, m.data); break;
+      case Role::kImu: mapper->add_imu_bytes(m.log_time, m.data); break;
+      case Role::kTracks: mapper->add_tracks(m.log_time, m.data); break;
+      case Role::kNone: break;
+    }
+    return true;
+  };
+  const McapReadResult read = reader->has_summary() ? reader->read_messages_indexed(visit) : reader->read_messages(visit);
+  if (!read.error.empty() && read.messages == 0) return Error{recording.string() + ": " + read.error};
+  mapper->finish();
+  if (Result<void> w = mapper->write_map(); !w) return w.error();
+  RecordingMapper3dResult result = std::move(mapper->result());
+  if (first) result.recording_duration_s = (last - *first).to_seconds();
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace cairn::daemon
