@@ -35,26 +35,10 @@ Rigid3d odometry_at(Time t) {
   return start * drifted;
 }
 
-struct Sweep {
-  std::vector<Eigen::Vector3f> points;
-  std::vector<std::int64_t> offsets;
-};
+using Sweep = cairn::testing::MovingSweep;
 
-// One scanner turn; every column of beams fires at its own time from the pose at that time.
 Sweep make_sweep(const cairn::testing::BoxRoom& room, Time start) {
-  Sweep sweep;
-  for (double az = 0.0; az < 360.0; az += 1.0) {
-    const std::int64_t offset = static_cast<std::int64_t>(az / 360.0 * kSweepNs);
-    const Rigid3d pose = truth_at(start + Duration::nanoseconds(offset));
-    for (int ring = 0; ring < 32; ++ring) {
-      const Eigen::Vector3d d = cairn::testing::BoxRoom::beam(ring, az);
-      const double range = room.cast(pose.translation(), pose.rotation() * d);
-      if (!(range > 0.3 && range < 30.0)) continue;
-      sweep.points.push_back((d * range).cast<float>());
-      sweep.offsets.push_back(offset);
-    }
-  }
-  return sweep;
+  return cairn::testing::scan_while_moving(room, start, kSweepNs, truth_at);
 }
 
 // Errors of the motion from the end of the first sweep (which defines the map frame: its pose comes
@@ -93,7 +77,7 @@ RunResult run(const LidarInertialOdometryOptions& options, int sweeps) {
     input.start_time = start;
     input.end_time = sweep_end(k);
     input.points_in_base = sweep.points;
-    input.time_offsets_ns = sweep.offsets;
+    input.time_offsets_ns = sweep.offsets_ns;
     const auto result = odometry.add_sweep(input);
     EXPECT_TRUE(result.ok()) << result.error().message;
     if (!result.ok()) return r;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <utility>
@@ -11,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "cairn/core/time.h"
 #include "cairn/core/transform.h"
 
 namespace cairn::testing {
@@ -72,5 +75,30 @@ struct BoxRoom {
     return points;
   }
 };
+
+// One scanner turn of `duration_ns` starting at `start` while the scanner moves: each 1-degree column
+// of beams fires at its own time from the pose at that time (T_world_sensor). Points in the sensor
+// frame at their firing time, with their time offsets from `start`.
+struct MovingSweep {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::int64_t> offsets_ns;
+};
+
+inline MovingSweep scan_while_moving(const BoxRoom& room, Time start, std::int64_t duration_ns,
+                                     const std::function<Rigid3d(Time)>& pose_at) {
+  MovingSweep sweep;
+  for (double az = 0.0; az < 360.0; az += 1.0) {
+    const auto offset = static_cast<std::int64_t>(az / 360.0 * static_cast<double>(duration_ns));
+    const Rigid3d pose = pose_at(start + Duration::nanoseconds(offset));
+    for (int ring = 0; ring < 32; ++ring) {
+      const Eigen::Vector3d d = BoxRoom::beam(ring, az);
+      const double range = room.cast(pose.translation(), pose.rotation() * d);
+      if (!(range > 0.3 && range < 30.0)) continue;
+      sweep.points.push_back((d * range).cast<float>());
+      sweep.offsets_ns.push_back(offset);
+    }
+  }
+  return sweep;
+}
 
 }  // namespace cairn::testing

@@ -27,27 +27,9 @@ Rigid3d pose_at(Time t) {
                                        8.0 * kDeg * std::sin(2.0 * std::numbers::pi * s), 0.3 * s);
 }
 
-struct Sweep {
-  std::vector<Eigen::Vector3f> points;
-  std::vector<std::int64_t> offsets;
-};
+using Sweep = cairn::testing::MovingSweep;
 
-Sweep make_sweep(Time start) {
-  const cairn::testing::BoxRoom room;
-  Sweep sweep;
-  for (double az = 0.0; az < 360.0; az += 1.0) {
-    const std::int64_t offset = static_cast<std::int64_t>(az / 360.0 * kSweepNs);
-    const Rigid3d pose = pose_at(start + Duration::nanoseconds(offset));
-    for (int ring = 0; ring < 32; ++ring) {
-      const Eigen::Vector3d d = cairn::testing::BoxRoom::beam(ring, az);
-      const double range = room.cast(pose.translation(), pose.rotation() * d);
-      if (!(range > 0.3 && range < 30.0)) continue;
-      sweep.points.push_back((d * range).cast<float>());
-      sweep.offsets.push_back(offset);
-    }
-  }
-  return sweep;
-}
+Sweep make_sweep(Time start) { return cairn::testing::scan_while_moving(cairn::testing::BoxRoom{}, start, kSweepNs, pose_at); }
 
 void BM_TsdfInsertSweep(benchmark::State& state) {
   const Sweep sweep = make_sweep(Time::from_ns(0));
@@ -83,7 +65,7 @@ void BM_LidarOdometryStep(benchmark::State& state) {
       input.start_time = Time::from_ns(k * kSweepNs);
       input.end_time = Time::from_ns((k + 1) * kSweepNs - 1);
       input.points_in_base = sweeps[static_cast<std::size_t>(k)].points;
-      input.time_offsets_ns = sweeps[static_cast<std::size_t>(k)].offsets;
+      input.time_offsets_ns = sweeps[static_cast<std::size_t>(k)].offsets_ns;
       benchmark::DoNotOptimize(odometry.add_sweep(input));
     }
   }
