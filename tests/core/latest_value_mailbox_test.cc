@@ -43,21 +43,21 @@ TEST(LatestValueMailbox, ProducerNeverOverwritesTheBufferTheConsumerHolds) {
   EXPECT_EQ(*box.take(), 19);
 }
 
+// After every buffer has grown once, publishing values of that size reuses the same three buffers (a
+// copied prototype does not carry a vector's reserved capacity, so warm-up is what sizes them).
 TEST(LatestValueMailbox, BuffersKeepTheirCapacitySoSteadyStateDoesNotAllocate) {
-  std::vector<int> prototype;
-  prototype.reserve(1000);
-  LatestValueMailbox<std::vector<int>> box(prototype);
-  const int* before[3];
+  LatestValueMailbox<std::vector<int>> box;
+  const int* warm[3];
   for (int i = 0; i < 3; ++i) {
-    before[i] = box.write_slot().data();
-    box.write_slot().assign(500, i);
+    box.write_slot().assign(800, i);
+    warm[i] = box.write_slot().data();
     box.publish();
     ASSERT_NE(box.take(), nullptr);
   }
   for (int i = 0; i < 6; ++i) {
     std::vector<int>& slot = box.write_slot();
     const int* data = slot.data();
-    EXPECT_TRUE(data == before[0] || data == before[1] || data == before[2]);
+    EXPECT_TRUE(data == warm[0] || data == warm[1] || data == warm[2]);
     slot.assign(800, i);
     EXPECT_EQ(slot.data(), data);  // within capacity: no reallocation
     box.publish();

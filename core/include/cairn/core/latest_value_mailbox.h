@@ -20,7 +20,8 @@ template <typename T>
 class LatestValueMailbox {
  public:
   LatestValueMailbox() = default;
-  // All three buffers start as copies of `prototype` (e.g. a value with reserved capacity).
+  // All three buffers start as copies of `prototype`. (A copied std::vector does not keep its reserved
+  // capacity: containers reach their steady size during warm-up and are reused from then on.)
   explicit LatestValueMailbox(const T& prototype) : buffers_{prototype, prototype, prototype} {}
   LatestValueMailbox(const LatestValueMailbox&) = delete;
   LatestValueMailbox& operator=(const LatestValueMailbox&) = delete;
