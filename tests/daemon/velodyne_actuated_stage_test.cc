@@ -47,8 +47,9 @@ struct SweepSummary {
 };
 
 struct Harness {
-  explicit Harness(const SourceOptions& source, ActuatorAngleFeed* feed = nullptr)
-      : pool("vlp16", 64, 1536),
+  explicit Harness(const SourceOptions& options, ActuatorAngleFeed* feed = nullptr)
+      : source(options),
+        pool("vlp16", 64, 1536),
         input("vlp16->decode", 32, QueueOverflowPolicy::kNeverDrop),
         sweeps(4,
                [] {
@@ -90,6 +91,7 @@ struct Harness {
   }
 
   std::atomic<bool> stop{false};
+  SourceOptions source;  // the stage keeps a reference: it must outlive it
   PacketPool pool;
   BoundedQueue input;
   ObjectPool<LidarSweep> sweeps;

@@ -74,7 +74,7 @@ drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mou
 struct Actuated {
   explicit Actuated(const SourceOptions& s)
       : mount(*s.actuated_mount), assembler(actuated_options(s)), angles(angle_options(*s.actuated_mount)) {}
-  const ActuatedMountOptions& mount;
+  const ActuatedMountOptions mount;  // a copy: the stage must not depend on the caller's profile lifetime
   drivers::ActuatedSweepAssembler assembler;
   drivers::ActuatorAngleModel angles;
   std::optional<Time> start;  // constant_speed: θ = 0 here
