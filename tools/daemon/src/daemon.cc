@@ -48,10 +48,6 @@ constexpr std::uint32_t kSweepBuffers = 6;
 constexpr std::uint32_t kSweepQueueDepth = 4;
 constexpr std::size_t kSweepPointCapacity = 400000;  // VLP-32C dual return at 5 Hz fits
 
-bool is_velodyne(DeviceKind d) {
-  return d == DeviceKind::kVelodyneVlp16 || d == DeviceKind::kVelodyneVlp32c || d == DeviceKind::kVelodyneHdl32e;
-}
-
 // The `data` stream of an Ouster source, when it has one and its metadata is configured.
 std::optional<std::uint16_t> ouster_data_stream(const SourceOptions& s, const RawStreamTable& streams) {
   if (s.device != DeviceKind::kOuster || !s.ouster) return std::nullopt;

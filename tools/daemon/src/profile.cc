@@ -13,6 +13,11 @@
 #include "cairn/core/config_reader.h"
 
 namespace cairn::daemon {
+bool is_velodyne(DeviceKind device) {
+  return device == DeviceKind::kVelodyneVlp16 || device == DeviceKind::kVelodyneVlp32c ||
+         device == DeviceKind::kVelodyneHdl32e;
+}
+
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
@@ -41,11 +46,6 @@ std::string format_number(double value) {
   char buffer[64];
   const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
   return std::string(buffer, result.ptr);
-}
-
-bool is_velodyne(DeviceKind device) {
-  return device == DeviceKind::kVelodyneVlp16 || device == DeviceKind::kVelodyneVlp32c ||
-         device == DeviceKind::kVelodyneHdl32e;
 }
 
 TransportKind transport_for(DeviceKind device) {

@@ -22,6 +22,7 @@
 #include "cairn/drivers/xsens/xsens_imu_sample.h"
 #include "cairn/drivers/xsens/xsens_mtdata2_decoder.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
+#include "cairn/daemon/velodyne_source_options.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
 
@@ -31,18 +32,6 @@ namespace {
 constexpr std::size_t kVelodyneDataBytes = 1206;
 constexpr std::size_t kMaxPendingSweeps = 3;            // register anyway when the IMU lags this far
 constexpr std::int64_t kMapPoseBucketNs = 2'000'000;   // map points share the pose of their 2 ms bucket
-
-bool is_velodyne(DeviceKind d) {
-  return d == DeviceKind::kVelodyneVlp16 || d == DeviceKind::kVelodyneVlp32c || d == DeviceKind::kVelodyneHdl32e;
-}
-
-drivers::VelodyneModel model_of(DeviceKind device) {
-  switch (device) {
-    case DeviceKind::kVelodyneVlp32c: return drivers::VelodyneModel::kVlp32c;
-    case DeviceKind::kVelodyneHdl32e: return drivers::VelodyneModel::kHdl32e;
-    default: return drivers::VelodyneModel::kVlp16;
-  }
-}
 
 const SourceOptions* first_source(const RobotProfile& profile, bool (*match)(const SourceOptions&)) {
   for (const SourceOptions& s : profile.sources) {
@@ -54,25 +43,6 @@ const SourceOptions* first_source(const RobotProfile& profile, bool (*match)(con
 bool is_actuated_velodyne(const SourceOptions& s) { return is_velodyne(s.device) && s.actuated_mount.has_value(); }
 bool is_xsens(const SourceOptions& s) { return s.device == DeviceKind::kXsensMti; }
 bool is_tracks(const SourceOptions& s) { return s.device == DeviceKind::kCanopenTrackEncoders; }
-
-drivers::VelodyneDecoderOptions decoder_options(const SourceOptions& source) {
-  drivers::VelodyneDecoderOptions o;
-  if (source.lidar) {
-    o.min_range_m = source.lidar->min_range_m;
-    o.max_range_m = source.lidar->max_range_m;
-  }
-  return o;
-}
-
-drivers::ActuatedSweepAssemblerOptions actuated_options(const SourceOptions& source) {
-  drivers::ActuatedSweepAssemblerOptions o;
-  o.base_from_actuator = source.actuated_mount->T_base_actuator;
-  o.base_from_sensor_at_zero = source.T_base_sensor;
-  o.sweep_turns = source.actuated_mount->sweep_turns;
-  const double seconds = source.actuated_mount->sweep_turns / source.actuated_mount->nominal_rate_hz;
-  o.capacity_points = static_cast<std::size_t>(std::min(4.0e6, 320000.0 * seconds * 1.3));
-  return o;
-}
 
 drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mount) {
   drivers::ActuatorAngleModelOptions o;
@@ -102,9 +72,9 @@ class Mapper final : public drivers::XbusFrameSink {
         lidar_(lidar),
         wio_(wio_options(options, imu)),
         lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }),
-        decoder_(drivers::VelodyneCalibration::builtin(model_of(lidar.device)), decoder_options(lidar)),
+        decoder_(drivers::VelodyneCalibration::builtin(velodyne_model(lidar.device)), velodyne_decoder_options(lidar)),
         unwrap_(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
-        assembler_(actuated_options(lidar)),
+        assembler_(actuated_sweep_options(lidar)),
         angles_(angle_options(*lidar.actuated_mount)),
         tracks_(track_config(tracks)),
         sensor_origin_(drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator,

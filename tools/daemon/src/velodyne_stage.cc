@@ -7,6 +7,7 @@
 #include "cairn/daemon/packet_input.h"
 #include "cairn/daemon/reason_counters.h"
 #include "cairn/daemon/sweep_output.h"
+#include "cairn/daemon/velodyne_source_options.h"
 #include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 #include "cairn/drivers/velodyne/actuator_angle_model.h"
 #include "cairn/drivers/velodyne/sweep_assembler.h"
@@ -18,23 +19,6 @@ namespace cairn::daemon {
 namespace {
 constexpr std::size_t kDataPacketBytes = 1206;
 constexpr std::size_t kPositionPacketBytes = 512;
-
-drivers::VelodyneModel model_of(DeviceKind device) {
-  switch (device) {
-    case DeviceKind::kVelodyneVlp32c: return drivers::VelodyneModel::kVlp32c;
-    case DeviceKind::kVelodyneHdl32e: return drivers::VelodyneModel::kHdl32e;
-    default: return drivers::VelodyneModel::kVlp16;
-  }
-}
-
-drivers::VelodyneDecoderOptions decoder_options(const SourceOptions& source) {
-  drivers::VelodyneDecoderOptions o;
-  if (source.lidar) {
-    o.min_range_m = source.lidar->min_range_m;
-    o.max_range_m = source.lidar->max_range_m;
-  }
-  return o;
-}
 
 drivers::SweepAssemblerOptions sweep_options(const SourceOptions& source) {
   drivers::SweepAssemblerOptions o;
@@ -50,21 +34,6 @@ drivers::SweepAssemblerOptions sweep_options(const SourceOptions& source) {
   return o;
 }
 
-// A VLP-32C gives ~1.2 M points/s in dual return; size the actuated sweep for the slowest turn.
-std::size_t actuated_capacity(const ActuatedMountOptions& mount) {
-  const double seconds = mount.sweep_turns / mount.nominal_rate_hz;
-  return static_cast<std::size_t>(std::min(4.0e6, 320000.0 * seconds * 1.3));
-}
-
-drivers::ActuatedSweepAssemblerOptions actuated_options(const SourceOptions& source) {
-  drivers::ActuatedSweepAssemblerOptions o;
-  o.base_from_actuator = source.actuated_mount->T_base_actuator;
-  o.base_from_sensor_at_zero = source.T_base_sensor;
-  o.sweep_turns = source.actuated_mount->sweep_turns;
-  o.capacity_points = actuated_capacity(*source.actuated_mount);
-  return o;
-}
-
 drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mount) {
   drivers::ActuatorAngleModelOptions o;
   o.nominal_rate_hz = mount.nominal_rate_hz;
@@ -73,7 +42,7 @@ drivers::ActuatorAngleModelOptions angle_options(const ActuatedMountOptions& mou
 
 struct Actuated {
   explicit Actuated(const SourceOptions& s)
-      : mount(*s.actuated_mount), assembler(actuated_options(s)), angles(angle_options(*s.actuated_mount)) {}
+      : mount(*s.actuated_mount), assembler(actuated_sweep_options(s)), angles(angle_options(*s.actuated_mount)) {}
   const ActuatedMountOptions mount;  // a copy: the stage must not depend on the caller's profile lifetime
   drivers::ActuatedSweepAssembler assembler;
   drivers::ActuatorAngleModel angles;
@@ -97,7 +66,7 @@ struct VelodyneStage::Impl {
         input(in),
         pool(p),
         output(sw, out, bp, st, index),
-        decoder(drivers::VelodyneCalibration::builtin(model_of(s.device)), decoder_options(s)),
+        decoder(drivers::VelodyneCalibration::builtin(velodyne_model(s.device)), velodyne_decoder_options(s)),
         assembler(sweep_options(s)),
         unwrap(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
         angle_feed(feed) {

@@ -199,6 +199,8 @@ struct RobotProfile {
 RobotProfile load_robot_profile(const std::filesystem::path& path);
 
 const char* to_string(DeviceKind kind);
+// VLP-16, VLP-32C or HDL-32E: the devices the Velodyne decoder handles.
+bool is_velodyne(DeviceKind device);
 const char* to_string(TransportKind kind);
 const char* to_string(OverflowPolicy policy);
 
