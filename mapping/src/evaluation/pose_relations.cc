@@ -1,80 +1,38 @@
 #include "cairn/mapping/evaluation/pose_relations.h"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
-#include <system_error>
+
+#include "numeric_text_lines.h"
 
 namespace cairn::mapping {
-namespace {
-
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-}  // namespace
 
 Result<std::vector<PoseRelation2d>> parse_pose_relations(std::string_view text) {
   std::vector<PoseRelation2d> relations;
-  std::size_t line_number = 0;
-  std::size_t begin = 0;
-  while (begin < text.size()) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = text.substr(begin, end - begin);
-    begin = end + 1;
-    ++line_number;
-    std::array<double, 8> v{};
-    std::size_t count = 0;
-    std::size_t i = 0;
-    bool comment = false;
-    while (i < line.size()) {
-      while (i < line.size() && is_space(line[i])) ++i;
-      if (i >= line.size()) break;
-      if (count == 0 && line[i] == '#') {
-        comment = true;
-        break;
-      }
-      const std::size_t start = i;
-      while (i < line.size() && !is_space(line[i])) ++i;
-      const std::string_view token = line.substr(start, i - start);
-      if (count == v.size()) {
-        return Error{"line " + std::to_string(line_number) + ": more than 8 fields; expected t1 t2 x y z roll pitch yaw"};
-      }
-      const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v[count]);
-      if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v[count])) {
-        return Error{"line " + std::to_string(line_number) + ": field " + std::to_string(count + 1) + " '" +
-                     std::string(token) + "' is not a finite number; expected t1 t2 x y z roll pitch yaw"};
-      }
-      ++count;
-    }
-    if (comment || count == 0) continue;
-    if (count != v.size()) {
-      return Error{"line " + std::to_string(line_number) + ": " + std::to_string(count) +
-                   " fields; expected 8 (t1 t2 x y z roll pitch yaw)"};
-    }
-    if (std::fabs(v[0]) > 9.0e9 || std::fabs(v[1]) > 9.0e9) {
-      return Error{"line " + std::to_string(line_number) + ": timestamp out of range"};
-    }
-    PoseRelation2d r;
-    r.first_stamp = Time::from_seconds(v[0]);
-    r.second_stamp = Time::from_seconds(v[1]);
-    r.T_first_second = Rigid2d({v[2], v[3]}, v[7]);
-    r.z_m = v[4];
-    r.roll_rad = v[5];
-    r.pitch_rad = v[6];
-    relations.push_back(r);
-  }
+  Result<void> parsed = detail::for_each_numeric_line(
+      text, 8, "t1 t2 x y z roll pitch yaw", [&](std::size_t line_number, std::span<const double> v) -> Result<void> {
+        if (std::fabs(v[0]) > 9.0e9 || std::fabs(v[1]) > 9.0e9) {
+          return Error{detail::at_line(line_number, "timestamp out of range")};
+        }
+        PoseRelation2d r;
+        r.first_stamp = Time::from_seconds(v[0]);
+        r.second_stamp = Time::from_seconds(v[1]);
+        r.T_first_second = Rigid2d({v[2], v[3]}, v[7]);
+        r.z_m = v[4];
+        r.roll_rad = v[5];
+        r.pitch_rad = v[6];
+        relations.push_back(r);
+        return {};
+      });
+  if (!parsed.ok()) return parsed.error();
   return relations;
 }
 
 Result<std::vector<PoseRelation2d>> read_pose_relations_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{"cannot open relations file '" + path + "'"};
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  Result<std::vector<PoseRelation2d>> parsed = parse_pose_relations(buffer.str());
+  std::string text;
+  if (Result<void> r = detail::read_text_file(path, "relations file", text); !r.ok()) return r.error();
+  Result<std::vector<PoseRelation2d>> parsed = parse_pose_relations(text);
   if (!parsed) return Error{path + ": " + parsed.error().message};
   return parsed;
 }

@@ -1,75 +1,33 @@
 #include "cairn/mapping/evaluation/tum_trajectory.h"
 
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <sstream>
-#include <system_error>
+
+#include "numeric_text_lines.h"
 
 namespace cairn::mapping {
-namespace {
-
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-
-std::string at_line(std::size_t line_number, const std::string& what) {
-  return "line " + std::to_string(line_number) + ": " + what;
-}
-
-}  // namespace
 
 Result<Trajectory3d> parse_tum_trajectory(std::string_view text) {
   Trajectory3d out;
-  std::size_t line_number = 0;
-  std::size_t begin = 0;
-  while (begin < text.size()) {
-    std::size_t end = text.find('\n', begin);
-    if (end == std::string_view::npos) end = text.size();
-    const std::string_view line = text.substr(begin, end - begin);
-    begin = end + 1;
-    ++line_number;
-    std::array<double, 8> v{};
-    std::size_t count = 0;
-    std::size_t i = 0;
-    bool comment = false;
-    while (i < line.size()) {
-      while (i < line.size() && is_space(line[i])) ++i;
-      if (i >= line.size()) break;
-      if (count == 0 && line[i] == '#') {
-        comment = true;
-        break;
-      }
-      const std::size_t start = i;
-      while (i < line.size() && !is_space(line[i])) ++i;
-      const std::string_view token = line.substr(start, i - start);
-      if (count == v.size()) return Error{at_line(line_number, "more than 8 fields; expected t x y z qx qy qz qw")};
-      const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), v[count]);
-      if (ec != std::errc() || ptr != token.data() + token.size() || !std::isfinite(v[count])) {
-        return Error{at_line(line_number, "field " + std::to_string(count + 1) + " '" + std::string(token) +
-                                              "' is not a finite number; expected t x y z qx qy qz qw")};
-      }
-      ++count;
-    }
-    if (comment || count == 0) continue;
-    if (count != v.size()) {
-      return Error{at_line(line_number, std::to_string(count) + " fields; expected 8 (t x y z qx qy qz qw)")};
-    }
-    if (std::fabs(v[0]) > 9.0e9) return Error{at_line(line_number, "timestamp out of range")};
-    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
-    if (q.norm() < 1e-6) return Error{at_line(line_number, "quaternion has zero norm")};
-    q.normalize();
-    out.push_back({Time::from_seconds(v[0]), Rigid3d({v[1], v[2], v[3]}, q)});
-  }
+  Result<void> parsed = detail::for_each_numeric_line(
+      text, 8, "t x y z qx qy qz qw", [&](std::size_t line_number, std::span<const double> v) -> Result<void> {
+        if (std::fabs(v[0]) > 9.0e9) return Error{detail::at_line(line_number, "timestamp out of range")};
+        Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+        if (q.norm() < 1e-6) return Error{detail::at_line(line_number, "quaternion has zero norm")};
+        q.normalize();
+        out.push_back({Time::from_seconds(v[0]), Rigid3d({v[1], v[2], v[3]}, q)});
+        return {};
+      });
+  if (!parsed.ok()) return parsed.error();
   return out;
 }
 
 Result<Trajectory3d> read_tum_trajectory_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{"cannot open trajectory file '" + path + "'"};
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  Result<Trajectory3d> parsed = parse_tum_trajectory(buffer.str());
+  std::string text;
+  if (Result<void> r = detail::read_text_file(path, "trajectory file", text); !r.ok()) return r.error();
+  Result<Trajectory3d> parsed = parse_tum_trajectory(text);
   if (!parsed) return Error{path + ": " + parsed.error().message};
   return parsed;
 }
