@@ -50,3 +50,10 @@ loop_closure:
   max_refined_mean_abs_tsdf_m: 0.08
   threads: 2
   deterministic: true
+  # Search budget (Freiburg 079 ran 161k searches and 268 solves without it): per finished submap
+  # every scan_stride-th scan against the nearest 6 finished submaps in the radius, a pair stops after
+  # 3 accepted matches, and the graph is solved once 50 new scan nodes have arrived.
+  max_candidate_submaps: 6
+  max_matches_per_submap_pair: 3
+  optimize_every_n_nodes: 50
+  max_cached_matchers: 16   # ~5 MB of pyramid each

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -121,6 +122,38 @@ TEST(MinAbsTsdfPyramid2d, BoundOfEveryNodeIsAtMostEveryLeafScoreInItsSubtree) {
     }
   }
   EXPECT_EQ(checked_nodes, 6 * 5 * 4);
+}
+
+TEST(MinAbsTsdfPyramid2d, CutOffMeanIsExactBelowTheCutoffAndInfiniteAbove) {
+  using namespace cairn::mapping::testing;
+  const auto walls = asymmetric_room();
+  const TsdfGrid2d grid = build_tsdf(walls, {Rigid2d({0.0, 0.0}, 0.0), Rigid2d({-3.0, -2.0}, 1.0)}, {0.05, 0.15});
+  const auto box = known_cell_bounds(grid, 20.0);
+  ASSERT_TRUE(box.has_value());
+  const MinAbsTsdfPyramid2d pyramid(grid, *box, 5);
+  const auto cells = discretize_scan(simulate_scan(walls, Rigid2d({0.5, 0.2}, 0.3), 90), Rigid2d({0.5, 0.2}, 0.3),
+                                     grid.resolution_m());
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> shift(-60, 60);
+  int below = 0;
+  int above = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int h = trial % pyramid.num_heights();
+    const Eigen::Vector2i offset(shift(rng), shift(rng));
+    const double exact = mean_pyramid_value(pyramid, h, cells, offset);
+    EXPECT_EQ(mean_pyramid_value_below(pyramid, h, cells, offset, std::numeric_limits<double>::infinity()), exact);
+    const double cutoff = 0.05;
+    const double cut = mean_pyramid_value_below(pyramid, h, cells, offset, cutoff);
+    if (exact < cutoff) {
+      EXPECT_EQ(cut, exact);
+      ++below;
+    } else if (exact > cutoff * 1.001) {
+      EXPECT_TRUE(std::isinf(cut));
+      ++above;
+    }
+  }
+  EXPECT_GT(below, 0);  // both branches exercised
+  EXPECT_GT(above, 0);
 }
 
 }  // namespace

@@ -143,6 +143,90 @@ TEST(Slam2d, LoopClosureRunsAndLockstepRunsAreReproducible) {
   }
 }
 
+struct LoopRun {
+  std::vector<Rigid2d> estimate;
+  Slam2dStatistics stats;
+  double max_error_m = 0.0;
+};
+
+// The room loop with degraded odometry, mapped with `options`.
+LoopRun run_loop(const Slam2dOptions& options) {
+  const std::vector<Segment> world = room();
+  const std::vector<Rigid2d> truth = loop_path();
+  OdometryDegradationOptions bad;
+  bad.scale_error = 0.03;
+  bad.heading_bias_deg_per_m = 1.0;
+  const std::vector<Rigid2d> odometry = degrade_odometry(truth, bad);
+  Slam2d slam(options);
+  for (std::size_t i = 0; i < truth.size(); ++i) slam.add_scan(simulate(world, truth[i], 0.1 * static_cast<double>(i)), odometry[i]);
+  slam.finish();
+  LoopRun run;
+  run.estimate = slam.trajectory();
+  run.stats = slam.statistics();
+  run.max_error_m = max_position_error(run.estimate, truth);
+  return run;
+}
+
+TEST(Slam2d, CandidateCapBoundsTheSearchesPerFinishedSubmap) {
+  Slam2dOptions options = test_options(true);
+  options.loop_closure.scan_stride = 3;
+  const LoopRun unbounded = run_loop(options);
+  options.loop_closure.max_candidate_submaps = 2;
+  const LoopRun bounded = run_loop(options);
+  // Each finished submap holds at most insertions_per_submap scan nodes, of which every third is searched
+  // against at most two targets.
+  const std::size_t chosen_per_submap = (options.local.submaps.insertions_per_submap + 2) / 3;
+  EXPECT_LE(bounded.stats.search_jobs, bounded.stats.finished_submaps * chosen_per_submap * 2);
+  EXPECT_GT(unbounded.stats.search_jobs, bounded.stats.finished_submaps * chosen_per_submap * 2);  // the cap binds
+  EXPECT_GT(bounded.stats.search_jobs, 0U);
+  EXPECT_LT(bounded.max_error_m, 0.1);
+  EXPECT_LT(unbounded.max_error_m, 0.1);
+}
+
+TEST(Slam2d, OptimisesOnlyEveryNNodes) {
+  Slam2dOptions options = test_options(true);
+  const LoopRun every_submap = run_loop(options);
+  options.loop_closure.optimize_every_n_nodes = 60;
+  const LoopRun every_60 = run_loop(options);
+  ASSERT_GT(every_60.stats.loop_closures, 0U);
+  // At most one solve per 60 new nodes, plus the final one of finish().
+  EXPECT_LE(every_60.stats.optimizations, every_60.stats.scan_nodes / 60 + 1);
+  EXPECT_GE(every_60.stats.optimizations, 1U);
+  EXPECT_GT(every_submap.stats.optimizations, every_60.stats.optimizations);
+  EXPECT_LT(every_60.max_error_m, 0.1);
+  EXPECT_GT(every_60.stats.optimization_time_s, 0.0);
+}
+
+TEST(Slam2d, MatcherCacheDoesNotChangeTheResult) {
+  Slam2dOptions options = test_options(true);
+  options.loop_closure.max_cached_matchers = 1000;
+  const LoopRun cached = run_loop(options);
+  options.loop_closure.max_cached_matchers = 1;
+  const LoopRun rebuilt = run_loop(options);
+  // Lockstep: the jobs of one finished submap have distinct targets, so each target is built once.
+  EXPECT_LE(cached.stats.matchers_built, cached.stats.finished_submaps);
+  EXPECT_GT(rebuilt.stats.matchers_built, cached.stats.matchers_built);
+  ASSERT_EQ(cached.estimate.size(), rebuilt.estimate.size());
+  for (std::size_t i = 0; i < cached.estimate.size(); ++i) {
+    EXPECT_EQ(cached.estimate[i].translation(), rebuilt.estimate[i].translation()) << i;
+  }
+  EXPECT_GT(cached.stats.search_time_s, 0.0);
+}
+
+TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {
+  ConfigMap ok = ConfigMap::load_string(
+      "loop_closure: {max_candidate_submaps: 6, max_matches_per_submap_pair: 2, optimize_every_n_nodes: 50, "
+      "max_cached_matchers: 8}\n",
+      "t.yaml");
+  const Slam2dOptions o = read_slam2d_options(ok);
+  EXPECT_EQ(o.loop_closure.max_candidate_submaps, 6U);
+  EXPECT_EQ(o.loop_closure.max_matches_per_submap_pair, 2U);
+  EXPECT_EQ(o.loop_closure.optimize_every_n_nodes, 50U);
+  EXPECT_EQ(o.loop_closure.max_cached_matchers, 8U);
+  ConfigMap zero_cache = ConfigMap::load_string("loop_closure: {max_cached_matchers: 0}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(zero_cache), ConfigError);
+}
+
 TEST(Slam2dOptions, ReadsTheYamlStrictly) {
   ConfigMap ok = ConfigMap::load_string("submaps: {insertions_per_submap: 12}\nloop_closure: {threads: 3}\n", "t.yaml");
   const Slam2dOptions o = read_slam2d_options(ok);

@@ -167,6 +167,9 @@ int run_map(const MapArguments& a) {
     j["search_jobs"] = s.search_jobs;
     j["loop_closures"] = s.loop_closures;
     j["optimizations"] = s.optimizations;
+    j["matchers_built"] = s.matchers_built;
+    j["search_time_s"] = s.search_time_s;
+    j["optimization_time_s"] = s.optimization_time_s;
     j["deterministic"] = options.loop_closure.deterministic;
     j["loop_closure"] = options.loop_closure.enabled;
     j["wall_time_s"] = wall_s;
@@ -181,6 +184,10 @@ int run_map(const MapArguments& a) {
              "wall {:.2f} s, CPU {:.2f} s, peak RSS {:.1f} MB\n",
              s.scans, s.matched_scans, s.scan_nodes, s.submaps, s.loop_closures, s.search_jobs, s.optimizations, wall_s,
              cpu_seconds(), peak_rss_mb());
+  if (!a.quiet) {
+    fmt::print(stderr, "cairn map: search {:.2f} s (summed over workers, {} matchers built), optimisation {:.2f} s\n",
+               s.search_time_s, s.matchers_built, s.optimization_time_s);
+  }
   return 0;
 }
 

@@ -155,7 +155,12 @@ Result<BranchAndBoundMatch2d> BranchAndBoundMatcher2d::search(std::span<const Ei
   const auto evaluate = [&](int angle, int dx, int dy, int height) {
     ++out.nodes_visited;
     if (height == 0) ++out.leaves_evaluated;
-    return Candidate{angle, dx, dy, mean_pyramid_value(pyramid_, height, scans[static_cast<std::size_t>(angle)], {dx, dy})};
+    const std::vector<Eigen::Vector2i>& cells = scans[static_cast<std::size_t>(angle)];
+    // A node whose bound reaches the best leaf so far is pruned whatever its exact bound (best_score
+    // only falls), so the sum may stop there; the exhaustive reference scores every leaf in full.
+    const double bound = exhaustive ? mean_pyramid_value(pyramid_, height, cells, {dx, dy})
+                                    : mean_pyramid_value_below(pyramid_, height, cells, {dx, dy}, best_score);
+    return Candidate{angle, dx, dy, bound};
   };
   const int angles = static_cast<int>(scans.size());
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace cairn::mapping {
@@ -106,6 +107,38 @@ double mean_pyramid_value(const MinAbsTsdfPyramid2d& pyramid, int height, std::s
   double sum = 0.0;
   for (const Eigen::Vector2i& c : scan_cells) sum += pyramid.value(height, c + offset);
   return sum / static_cast<double>(scan_cells.size());
+}
+
+double mean_pyramid_value_below(const MinAbsTsdfPyramid2d& pyramid, int height,
+                                std::span<const Eigen::Vector2i> scan_cells, const Eigen::Vector2i& offset,
+                                double cutoff) {
+  if (scan_cells.empty()) return pyramid.truncation_distance_m();
+  return pyramid.mean_value_below(height, scan_cells, offset, cutoff);
+}
+
+// The hot loop of the search: one level, its origin folded into the offset, unsigned compares for
+// the box test (a negative index wraps to a large one); the same sum, in the same order, as value().
+double MinAbsTsdfPyramid2d::mean_value_below(int height, std::span<const Eigen::Vector2i> cells,
+                                             const Eigen::Vector2i& offset, double cutoff) const {
+  if (cells.empty()) return tau_;
+  const Level& l = levels_[static_cast<std::size_t>(height)];
+  const int ox = offset.x() - l.origin_x;
+  const int oy = offset.y() - l.origin_y;
+  const auto width = static_cast<unsigned>(l.width);
+  const auto rows = static_cast<unsigned>(l.height);
+  const float* values = l.values.data();
+  const double count = static_cast<double>(cells.size());
+  // Margin: sums this close to the limit are finished, so rounding never changes what passes.
+  const double limit = std::isfinite(cutoff) ? cutoff * count * (1.0 + 1e-9) + 1e-9
+                                             : std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (const Eigen::Vector2i& c : cells) {
+    const auto x = static_cast<unsigned>(c.x() + ox);
+    const auto y = static_cast<unsigned>(c.y() + oy);
+    sum += x < width && y < rows ? values[static_cast<std::size_t>(y) * width + x] : tau_;
+    if (sum > limit) return std::numeric_limits<double>::infinity();
+  }
+  return sum / count;
 }
 
 }  // namespace cairn::mapping

@@ -1,7 +1,11 @@
 #include "cairn/mapping/slam2d/slam_2d.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -165,61 +169,136 @@ struct Slam2d::Impl {
     if (!pool) return;
     schedule_searches(submap);
     if (options.loop_closure.deterministic) {
+      // Wait for the searches only at solve points, so they run while the next scans are matched; the
+      // points depend on node counts alone and the results are taken in a fixed order (reproducible).
+      if (!solve_point_reached()) return;
       pool->wait_idle();
-      if (collect_found() > 0) optimize_now();
-    } else if (collect_found() > 0) {
-      background->request_optimization(graph);
+      pending_closures += collect_found();
+      if (pending_closures > 0) optimize_now();
+      nodes_at_last_optimization = node_scans.size();
+    } else {
+      pending_closures += collect_found();
+      if (optimization_due()) {
+        background->request_optimization(graph);
+        mark_optimized();
+      }
     }
   }
 
-  // Jobs: a subset of the finished submap's scans against every other finished submap nearby.
+  bool solve_point_reached() const {
+    const std::size_t every = options.loop_closure.optimize_every_n_nodes;
+    return every == 0 || node_scans.size() - nodes_at_last_optimization >= every;
+  }
+
+  // New closures wait, and enough scan nodes were added since the last solve.
+  bool optimization_due() const { return pending_closures > 0 && solve_point_reached(); }
+
+  void mark_optimized() {
+    pending_closures = 0;
+    nodes_at_last_optimization = node_scans.size();
+  }
+
+  // Jobs: a subset of the finished submap's scans against the nearest other finished submaps whose
+  // current estimated pose lies within the search radius of a chosen scan.
   void schedule_searches(std::size_t submap) {
     const LoopClosure2dOptions& lc = options.loop_closure;
     const SubmapRecord& record = submap_records[submap];
     std::vector<std::size_t> chosen;
     for (std::size_t k = 0; k < record.node_scans.size(); k += lc.scan_stride) chosen.push_back(record.node_scans[k]);
+    struct TargetJob {
+      double distance_m = 0.0;  // from the target's origin to its nearest chosen scan
+      std::size_t target = 0;
+      std::vector<Candidate> candidates;
+    };
+    std::vector<TargetJob> jobs;
     for (std::size_t target = 0; target < submap_records.size(); ++target) {
       if (!submap_records[target].finished || target == submap) continue;
       const std::size_t separation = target > submap ? target - submap : submap - target;
       if (separation < lc.min_submap_separation) continue;
       const Rigid2d T_global_target = graph.pose(submap_records[target].graph_node);
-      std::vector<Candidate> candidates;
+      TargetJob job;
+      job.target = target;
+      job.distance_m = std::numeric_limits<double>::infinity();
       for (const std::size_t n : chosen) {
         const Rigid2d T_global_sensor = graph.pose(node_scans[n].graph_node);
-        if ((T_global_sensor.translation() - T_global_target.translation()).norm() > lc.search_radius_m) continue;
-        candidates.push_back({n, T_global_target.inverse() * T_global_sensor, node_scans[n].points});
+        const double d = (T_global_sensor.translation() - T_global_target.translation()).norm();
+        if (d > lc.search_radius_m) continue;
+        job.distance_m = std::min(job.distance_m, d);
+        job.candidates.push_back({n, T_global_target.inverse() * T_global_sensor, node_scans[n].points});
       }
-      if (candidates.empty()) continue;
-      const Submap2d* target_submap = local.submaps()[target].get();
-      search_jobs += candidates.size();
-      pool->submit([this, target, target_submap, candidates = std::move(candidates)] {
+      if (!job.candidates.empty()) jobs.push_back(std::move(job));
+    }
+    if (lc.max_candidate_submaps > 0 && jobs.size() > lc.max_candidate_submaps) {
+      std::stable_sort(jobs.begin(), jobs.end(),
+                       [](const TargetJob& a, const TargetJob& b) { return a.distance_m < b.distance_m; });
+      jobs.resize(lc.max_candidate_submaps);
+    }
+    for (TargetJob& job : jobs) {
+      const Submap2d* target_submap = local.submaps()[job.target].get();
+      pool->submit([this, target = job.target, target_submap, candidates = std::move(job.candidates)] {
         search(target, *target_submap, candidates);
       });
     }
   }
 
+  // The target's matcher from the cache, built on a miss (outside the lock: two workers may build the
+  // same one at once; the second insert is dropped). Null if the submap has no known cells.
+  std::shared_ptr<const BranchAndBoundMatcher2d> matcher_for(std::size_t target, const Submap2d& submap) {
+    {
+      const std::lock_guard<std::mutex> lock(cache_mutex);
+      const auto it = matcher_cache.find(target);
+      if (it != matcher_cache.end()) {
+        it->second.last_use = ++cache_clock;
+        return it->second.matcher;
+      }
+    }
+    if (submap.coarse_cell_bounds().isEmpty()) return nullptr;
+    std::shared_ptr<const BranchAndBoundMatcher2d> built;
+    try {
+      built = std::make_shared<const BranchAndBoundMatcher2d>(submap.coarse(), to_cell_box(submap.coarse_cell_bounds()),
+                                                              bnb);
+    } catch (const std::invalid_argument&) {
+      return nullptr;  // a submap without known cells cannot constrain anything
+    }
+    const std::lock_guard<std::mutex> lock(cache_mutex);
+    ++matchers_built;
+    const auto [it, inserted] = matcher_cache.try_emplace(target, CachedMatcher{built, ++cache_clock});
+    if (!inserted) return it->second.matcher;
+    while (matcher_cache.size() > options.loop_closure.max_cached_matchers) {
+      auto oldest = matcher_cache.begin();
+      for (auto i = matcher_cache.begin(); i != matcher_cache.end(); ++i) {
+        if (i->second.last_use < oldest->second.last_use) oldest = i;
+      }
+      matcher_cache.erase(oldest);  // jobs still holding it keep it alive
+    }
+    return built;
+  }
+
   // Runs on a pool thread: reads only finished submaps and node-scan points (both immutable).
   void search(std::size_t target, const Submap2d& submap, const std::vector<Candidate>& candidates) {
-    if (submap.coarse_cell_bounds().isEmpty()) return;
-    std::optional<BranchAndBoundMatcher2d> matcher;
-    try {
-      matcher.emplace(submap.coarse(), to_cell_box(submap.coarse_cell_bounds()), bnb);
-    } catch (const std::invalid_argument&) {
-      return;  // a submap without known cells cannot constrain anything
-    }
-    const TsdfScanMatcher2d refiner(refiner_options);
+    const auto start = std::chrono::steady_clock::now();
     std::vector<Found> found_here;
-    for (const Candidate& candidate : candidates) {
-      const std::vector<Eigen::Vector2d>& points = *candidate.points;
-      Result<BranchAndBoundMatch2d> m = matcher->match(points, candidate.T_target_sensor_seed);
-      if (!m || !m->accepted) continue;
-      Rigid2d pose = m->T_submap_sensor;
-      if (Result<TsdfScanMatch2d> fine = refiner.match(submap.fine(), points, pose)) pose = fine->T_map_sensor;
-      if (mean_abs_tsdf(submap.fine(), points, pose) > options.loop_closure.max_refined_mean_abs_tsdf_m) continue;
-      found_here.push_back({target, candidate.node_scan, pose});
+    std::size_t searched = 0;
+    if (const std::shared_ptr<const BranchAndBoundMatcher2d> matcher = matcher_for(target, submap)) {
+      const TsdfScanMatcher2d refiner(refiner_options);
+      const std::size_t enough = options.loop_closure.max_matches_per_submap_pair;
+      for (const Candidate& candidate : candidates) {
+        if (enough > 0 && found_here.size() >= enough) break;
+        ++searched;
+        const std::vector<Eigen::Vector2d>& points = *candidate.points;
+        Result<BranchAndBoundMatch2d> m = matcher->match(points, candidate.T_target_sensor_seed);
+        if (!m || !m->accepted) continue;
+        Rigid2d pose = m->T_submap_sensor;
+        if (Result<TsdfScanMatch2d> fine = refiner.match(submap.fine(), points, pose)) pose = fine->T_map_sensor;
+        if (mean_abs_tsdf(submap.fine(), points, pose) > options.loop_closure.max_refined_mean_abs_tsdf_m) continue;
+        found_here.push_back({target, candidate.node_scan, pose});
+      }
     }
+    const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::lock_guard<std::mutex> lock(found_mutex);
     found.insert(found.end(), found_here.begin(), found_here.end());
+    search_time_s += elapsed_s;
+    search_jobs += searched;
   }
 
   // Moves searched matches into the graph in a fixed order; returns how many.
@@ -245,8 +324,14 @@ struct Slam2d::Impl {
     return taken.size();
   }
 
+  // Warm start: the graph solves from its current poses (new nodes seeded with the last correction).
   void optimize_now() {
-    if (graph.optimize().ok()) ++optimizations;
+    const Result<PoseGraphSolveSummary2d> solved = graph.optimize();
+    if (solved.ok()) {
+      ++optimizations;
+      optimization_time_s += solved->solve_time_s;
+    }
+    mark_optimized();
     update_correction();
   }
 
@@ -255,6 +340,9 @@ struct Slam2d::Impl {
     std::optional<std::vector<Rigid2d>> poses = background->take_result();
     if (!poses) return;
     ++optimizations;
+    if (const std::optional<PoseGraphSolveSummary2d> summary = background->last_summary()) {
+      optimization_time_s += summary->solve_time_s;
+    }
     const std::size_t solved = std::min(poses->size(), graph.node_count());
     for (std::size_t i = 0; i < solved; ++i) graph.set_pose(i, (*poses)[i]);
     // Re-seed nodes added after the snapshot with the correction of the last solved scan node.
@@ -316,9 +404,21 @@ struct Slam2d::Impl {
   std::vector<SubmapRecord> submap_records;
   Rigid2d T_global_local;
   std::mutex found_mutex;
-  std::vector<Found> found;
-  std::size_t finished_count = 0;
+  std::vector<Found> found;  // and the two below
+  double search_time_s = 0.0;
   std::size_t search_jobs = 0;
+  struct CachedMatcher {
+    std::shared_ptr<const BranchAndBoundMatcher2d> matcher;
+    std::uint64_t last_use = 0;
+  };
+  std::mutex cache_mutex;  // guards the three members below
+  std::map<std::size_t, CachedMatcher> matcher_cache;
+  std::uint64_t cache_clock = 0;
+  std::size_t matchers_built = 0;
+  std::size_t pending_closures = 0;  // added since the last optimisation
+  std::size_t nodes_at_last_optimization = 0;  // (lockstep: at the last solve point)
+  double optimization_time_s = 0.0;
+  std::size_t finished_count = 0;
   std::size_t loop_closures = 0;
   std::size_t optimizations = 0;
 };
@@ -349,9 +449,18 @@ Slam2dStatistics Slam2d::statistics() const {
   s.scan_nodes = impl_->node_scans.size();
   s.submaps = impl_->submap_records.size();
   s.finished_submaps = impl_->finished_count;
-  s.search_jobs = impl_->search_jobs;
   s.loop_closures = impl_->loop_closures;
   s.optimizations = impl_->optimizations;
+  {
+    const std::lock_guard<std::mutex> lock(impl_->cache_mutex);
+    s.matchers_built = impl_->matchers_built;
+  }
+  {
+    const std::lock_guard<std::mutex> lock(impl_->found_mutex);
+    s.search_time_s = impl_->search_time_s;
+    s.search_jobs = impl_->search_jobs;
+  }
+  s.optimization_time_s = impl_->optimization_time_s;
   return s;
 }
 

@@ -76,6 +76,14 @@ Slam2dOptions read_slam2d_options(ConfigMap& root) {
     c.scan_stride = m->optional<std::uint32_t>("scan_stride", static_cast<std::uint32_t>(c.scan_stride), {1, 100000});
     c.min_submap_separation = m->optional<std::uint32_t>(
         "min_submap_separation", static_cast<std::uint32_t>(c.min_submap_separation), {1, 100000});
+    c.max_candidate_submaps = m->optional<std::uint32_t>(
+        "max_candidate_submaps", static_cast<std::uint32_t>(c.max_candidate_submaps), {0, 100000});
+    c.max_matches_per_submap_pair = m->optional<std::uint32_t>(
+        "max_matches_per_submap_pair", static_cast<std::uint32_t>(c.max_matches_per_submap_pair), {0, 100000});
+    c.optimize_every_n_nodes = m->optional<std::uint32_t>(
+        "optimize_every_n_nodes", static_cast<std::uint32_t>(c.optimize_every_n_nodes), {0, 1000000});
+    c.max_cached_matchers = m->optional<std::uint32_t>(
+        "max_cached_matchers", static_cast<std::uint32_t>(c.max_cached_matchers), {1, 100000});
     c.linear_search_window_m = m->optional<double>("linear_search_window_m", c.linear_search_window_m, {0.0, 100.0});
     c.angular_search_window_deg =
         m->optional<double>("angular_search_window_deg", c.angular_search_window_deg, {0.0, 180.0});

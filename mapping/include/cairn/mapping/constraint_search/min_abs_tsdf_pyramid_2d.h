@@ -55,6 +55,10 @@ class MinAbsTsdfPyramid2d {
   }
   // Whether the finest cell was observed (weight > 0).
   bool known(const Eigen::Vector2i& cell) const;
+  // Mean of value(height, c + offset) over the cells, summed in order; +infinity as soon as the sum
+  // shows the mean is above `cutoff` (infinite cutoff: never). See mean_pyramid_value_below().
+  double mean_value_below(int height, std::span<const Eigen::Vector2i> cells, const Eigen::Vector2i& offset,
+                          double cutoff) const;
 
  private:
   struct Level {
@@ -81,5 +85,12 @@ std::vector<Eigen::Vector2i> discretize_scan(std::span<const Eigen::Vector2d> po
 // K) for the node covering offsets [offset, offset + 2^height). Empty scan: tau.
 double mean_pyramid_value(const MinAbsTsdfPyramid2d& pyramid, int height, std::span<const Eigen::Vector2i> scan_cells,
                           const Eigen::Vector2i& offset);
+
+// The same, but stops summing once the mean cannot come out below `cutoff` (the values are >= 0) and
+// then returns +infinity: for branch and bound, where such a node is pruned anyway. A mean below
+// `cutoff` is returned exactly as mean_pyramid_value() computes it.
+double mean_pyramid_value_below(const MinAbsTsdfPyramid2d& pyramid, int height,
+                                std::span<const Eigen::Vector2i> scan_cells, const Eigen::Vector2i& offset,
+                                double cutoff);
 
 }  // namespace cairn::mapping

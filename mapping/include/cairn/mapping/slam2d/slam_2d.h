@@ -3,15 +3,20 @@
 // submaps; scans that pass the motion filter become pose-graph scan nodes, each submap a submap node,
 // with a local-match constraint from every submap to every scan inserted into it and an odometry
 // constraint between consecutive scan nodes. When a submap finishes, constraint-search jobs match a
-// subset of its scans against other finished submaps within a search radius (branch and bound on the
-// coarse grid, refined by the continuous registration on the fine grid); accepted matches become
-// loop-closure constraints and the graph is optimised. Optimised poses are fed back as the correction
+// subset of its scans (every scan_stride-th) against other finished submaps within a search radius of
+// their current estimated pose, at most max_candidate_submaps of them, nearest first (branch and
+// bound on the coarse grid, refined by the continuous registration on the fine grid; the matchers
+// are cached per target submap); accepted matches become loop-closure constraints, and the graph is
+// optimised, warm-started from the current estimate, once optimize_every_n_nodes scan nodes have
+// been added since the last solve. Optimised poses are fed back as the correction
 // T_global_local, so every later scan is published in the corrected frame; the local frame itself is
 // never moved.
 //
-// Deterministic mode waits for the search jobs and runs the optimisation synchronously right after a
-// submap finishes, so two runs on the same input give the same trajectory; otherwise jobs and the
-// optimiser run in the background and their results are taken at the next scan.
+// Deterministic mode waits for the search jobs and runs the optimisation synchronously at solve
+// points (every finished submap, or with optimize_every_n_nodes the first finished submap after that
+// many new scan nodes; the searches run on while the scans in between are matched), so two runs on
+// the same input give the same trajectory; otherwise jobs and the optimiser run in the background
+// and their results are taken at the next scan.
 // Not thread-safe: one thread calls add_scan()/finish().
 
 #include <cstddef>
@@ -34,6 +39,9 @@ struct Slam2dStatistics {
   std::size_t search_jobs = 0;           // scan-vs-submap searches run
   std::size_t loop_closures = 0;         // accepted loop-closure constraints
   std::size_t optimizations = 0;
+  std::size_t matchers_built = 0;        // branch-and-bound pyramids built (cache misses)
+  double search_time_s = 0.0;            // wall time of the search jobs, summed over the jobs
+  double optimization_time_s = 0.0;      // wall time of the pose-graph solves
 };
 
 // A submap with its current global pose, for map export.

@@ -26,6 +26,17 @@ struct LoopClosure2dOptions {
   double search_radius_m = 10.0;          // submaps whose origins are this close to the scan are searched
   std::size_t scan_stride = 3;            // every n-th scan node of a finished submap is searched
   std::size_t min_submap_separation = 2;  // skip submaps this close in creation order (they overlap anyway)
+  // At most this many target submaps per finished submap, nearest first (0 = every one in the radius):
+  // bounds the searches per finished submap, so their total grows linearly with the submap count.
+  std::size_t max_candidate_submaps = 0;
+  // Accepted matches after which a job stops searching further scans against the same target
+  // (0 = search every chosen scan): more closures between one pair add little information.
+  std::size_t max_matches_per_submap_pair = 0;
+  // Solve points: the first finished submap after this many new scan nodes since the last one (0 =
+  // every finished submap); closures found meanwhile wait for it. finish() always optimises last.
+  std::size_t optimize_every_n_nodes = 0;
+  // Branch-and-bound matchers (their pyramids) kept for reuse across finished submaps (LRU).
+  std::size_t max_cached_matchers = 32;
   // Branch and bound (see constraint_search/branch_and_bound_matcher_2d.h):
   double linear_search_window_m = 2.0;
   double angular_search_window_deg = 15.0;
@@ -37,7 +48,7 @@ struct LoopClosure2dOptions {
   double huber_scale = 1.0;               // Huber loss on loop-closure residuals (whitened units)
   int optimizer_iterations = 30;
   std::size_t threads = 1;                // constraint-search workers
-  bool deterministic = true;              // wait for jobs and optimisation at each finished submap
+  bool deterministic = true;              // wait for jobs and optimise at each solve point (reproducible)
 };
 
 struct Slam2dOptions {
