@@ -1,5 +1,6 @@
 #include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
@@ -65,6 +66,7 @@ void ActuatedSweepAssembler::drain(const ActuatorAngleModel& angles, bool force,
     }
     ++head_;
   }
+  if (!force) emit_if_complete(angles, covered, on_sweep);
   if (head_ == pending_.size()) {
     pending_.clear();
     head_ = 0;
@@ -72,6 +74,23 @@ void ActuatedSweepAssembler::drain(const ActuatorAngleModel& angles, bool force,
     pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(head_));
     head_ = 0;
   }
+}
+
+void ActuatedSweepAssembler::emit_if_complete(const ActuatorAngleModel& angles, Time covered,
+                                              const SweepCallback& on_sweep) {
+  if (current_.empty()) return;
+  // Every point up to `known` has arrived (points come in time order) and been placed (the angle model
+  // covers it). If θ(known) is already past the current sweep's angle range, no point of that sweep can
+  // still come: hand it over now instead of waiting for the first point placed in the next sweep, which
+  // only happens after the next index pulse (a whole turn later) or never at the end of a stream.
+  const Time known = std::min(covered, newest_);
+  // Points placed with an extrapolated angle (max_latency) can be ahead of the angle model: θ(known)
+  // then lies behind the current sweep, not past it.
+  if (known < last_placed_) return;
+  const std::optional<ActuatorAngle> angle = angles.angle_at(known);
+  if (!angle || angle->extrapolated) return;
+  const double span = 2.0 * std::numbers::pi * options_.sweep_turns;
+  if (static_cast<std::int64_t>(std::floor(angle->angle_rad / span)) != stats_.sweep_index) emit(on_sweep, false);
 }
 
 void ActuatedSweepAssembler::place(const Pending& q, const ActuatorAngle& angle, const SweepCallback& on_sweep) {
@@ -92,6 +111,7 @@ void ActuatedSweepAssembler::place(const Pending& q, const ActuatorAngle& angle,
   const Eigen::Vector3d p = base_rotation_ * spun + base_translation_;
   current_.push_back(p.cast<float>(), (q.t - current_.frame_time).ns(), q.intensity, q.ring);
   ++stats_.points;
+  last_placed_ = q.t;
   if (angle.extrapolated) ++stats_.extrapolated_points;
   stats_.last_angle_rad = angle.angle_rad;
 }

@@ -5,7 +5,9 @@
 // (config/README.md, `mount` / `actuated_mount`), with θ(t) from an ActuatorAngleModel. A sweep is
 // the points of one `sweep_turns` actuator turn (0.5: a tilted 360° lidar already covers the sphere
 // every half turn; 1: full turn, each direction seen twice): it ends when ⌊θ / (2π·sweep_turns)⌋
-// changes, so sweeps start at θ = 0 and θ = π (or at θ = 0 only).
+// changes, so sweeps start at θ = 0 and θ = π (or at θ = 0 only). A sweep is handed over as soon as
+// the angle model and the newest point are both past its end (not only when a point of the next sweep
+// is placed, which would hold every sweep back until the following index pulse).
 //
 // Latency: a point is placed once the angle model covers its time (a later index pulse or encoder
 // sample arrived), so θ is interpolated, not extrapolated. Points wait at most `max_latency` behind
@@ -82,6 +84,7 @@ class ActuatedSweepAssembler {
   };
   void drain(const ActuatorAngleModel& angles, bool force, const SweepCallback& on_sweep);
   void place(const Pending& q, const ActuatorAngle& angle, const SweepCallback& on_sweep);
+  void emit_if_complete(const ActuatorAngleModel& angles, Time covered, const SweepCallback& on_sweep);
   void emit(const SweepCallback& on_sweep, bool partial);
 
   ActuatedSweepAssemblerOptions options_;
@@ -94,6 +97,7 @@ class ActuatedSweepAssembler {
   std::vector<Pending> pending_;
   std::size_t head_ = 0;
   Time newest_ = Time::min();
+  Time last_placed_ = Time::min();  // time of the newest point placed in a sweep
   PointCloud current_;
   PointCloud emitting_;
   ActuatedSweepStats stats_;
