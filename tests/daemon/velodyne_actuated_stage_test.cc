@@ -72,6 +72,17 @@ struct Harness {
     ASSERT_TRUE(input.push_blocking(handle, stop));
     while (stage.poll_once(metrics)) {
     }
+    collect();
+  }
+
+  // End of stream, as cairnd's shutdown does it.
+  void finish() {
+    stage.finish();
+    collect();
+  }
+
+  // Every sweep handed to mapping so far, summarised.
+  void collect() {
     while (const auto s = output.pop()) {
       const LidarSweep& sweep = sweeps[*s];
       SweepSummary summary;
@@ -158,7 +169,9 @@ TEST(VelodyneActuatedStage, IndexPulsesFromTheFeedDriveTheAngle) {
   EXPECT_EQ(stats.angle_pulses_accepted, 3U);
   EXPECT_EQ(stats.angle_pulses_rejected, 0U);
   EXPECT_NEAR(stats.actuator_period_s, 0.5, 1e-6);
-  ASSERT_GE(h.summaries.size(), 3U);
+  // Pulses at 0, 0.5 and 1.0 s cover the half turns ending at 0.25, 0.5, 0.75 and 1.0 s; the last one is
+  // handed over as soon as the 1.0 s pulse and the points after it are in, not a turn later.
+  ASSERT_EQ(h.summaries.size(), 4U);
   const double per_half_turn = kept_points_per_second(stats) * 0.25;
   // The first sweep starts at the first pulse, which the decoded packet times (anchored at the first
   // packet's arrival, one packet period after its first firing) place one packet before the stream.
@@ -170,6 +183,60 @@ TEST(VelodyneActuatedStage, IndexPulsesFromTheFeedDriveTheAngle) {
     EXPECT_GT(s.max_elevation_deg, 58.0);
     EXPECT_LT(s.min_elevation_deg, -58.0);
   }
+}
+
+TEST(VelodyneActuatedStage, EndOfStreamPlacesThePointsAfterTheLastPulse) {
+  ActuatorAngleFeed feed;
+  Harness h(tilted_vlp16("gpio_index_pulse"), &feed);
+  const Time start = room(0).start_time;
+  int pulses = 0;
+  drivers::Vlp16RoomGenerator::generate(room(1.5), [&](Time t, std::uint16_t, std::span<const std::byte> payload) {
+    while (pulses < 3 && start + Duration::seconds(0.5 * pulses) <= t) {
+      GpioEdge edge;
+      edge.event_time = start + Duration::seconds(0.5 * pulses);
+      edge.receive_time = edge.event_time + Duration::microseconds(50);
+      ASSERT_TRUE(feed.push_index_pulse(edge));
+      ++pulses;
+    }
+    h.feed_packet(t, payload);
+  });
+  // The points after the last pulse (1.0 s) wait for a pulse that never comes.
+  ASSERT_EQ(h.summaries.size(), 4U);
+  h.finish();
+  // End of stream: they are placed with the extrapolated angle, which completes the half turns ending
+  // at 1.25 s and 1.5 s.
+  ASSERT_EQ(h.summaries.size(), 6U);
+  const LidarStageStats stats = h.stage.stats();
+  EXPECT_EQ(stats.sweeps, 6U);
+  // The decoded times are one packet period later than the firings (see above), so the last packet ends
+  // just past 1.5 s: a sliver of the next half turn, not handed over.
+  EXPECT_EQ(stats.partial_sweeps_discarded, 1U);
+  const double per_half_turn = kept_points_per_second(stats) * 0.25;
+  EXPECT_NEAR(static_cast<double>(h.summaries[4].points), per_half_turn, per_half_turn * 0.005);
+  EXPECT_NEAR(static_cast<double>(h.summaries[5].points), per_half_turn, per_half_turn * 0.005);
+  EXPECT_GT(h.summaries[5].max_elevation_deg, 58.0);
+}
+
+TEST(VelodyneActuatedStage, EndOfStreamDiscardsAShortLastSweep) {
+  ActuatorAngleFeed feed;
+  Harness h(tilted_vlp16("gpio_index_pulse"), &feed);
+  const Time start = room(0).start_time;
+  int pulses = 0;
+  drivers::Vlp16RoomGenerator::generate(room(1.1), [&](Time t, std::uint16_t, std::span<const std::byte> payload) {
+    while (start + Duration::seconds(0.5 * pulses) <= t) {
+      GpioEdge edge;
+      edge.event_time = start + Duration::seconds(0.5 * pulses);
+      edge.receive_time = edge.event_time + Duration::microseconds(50);
+      ASSERT_TRUE(feed.push_index_pulse(edge));
+      ++pulses;
+    }
+    h.feed_packet(t, payload);
+  });
+  ASSERT_EQ(h.summaries.size(), 4U);
+  h.finish();
+  // 1.0 … 1.1 s is 40 % of a half turn: not a sweep.
+  EXPECT_EQ(h.summaries.size(), 4U);
+  EXPECT_EQ(h.stage.stats().partial_sweeps_discarded, 1U);
 }
 
 TEST(VelodyneActuatedStage, NoSweepBeforeAnyIndexPulse) {

@@ -6,7 +6,7 @@ target_include_directories(cairn_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(cairn_daemon
   PUBLIC cairn_core cairn_drivers cairn_mapping cairn_estimation cairn_planning
   PUBLIC CLI11::CLI11
-  PRIVATE PkgConfig::SYSTEMD nlohmann_json::nlohmann_json cairn_idl)
+  PRIVATE PkgConfig::SYSTEMD nlohmann_json::nlohmann_json cairn_idl ZLIB::ZLIB)
 target_compile_definitions(cairn_daemon PUBLIC CAIRN_VERSION="${PROJECT_VERSION}")
 cairn_target_defaults(cairn_daemon)
 

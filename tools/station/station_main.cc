@@ -1,6 +1,7 @@
 // cairn-station: a ground-station tool on Cyclone DDS for a robot running cairnd.
 //   topics           what the robot offers (topic, type, writers, QoS)
-//   echo TOPIC       print each sample of a ROS topic (/points, /map/points, /tf_static, /cairn/status, ...)
+//   echo TOPIC       print each sample of a ROS topic (/points, /map/points, /tf_static, /cairn/status,
+//                    /camera/<name>/compressed, ...)
 //                    as one JSON line (bulk data as size + CRC-32)
 //   status           live one-screen view of /cairn/status
 //   command KIND ... send a cairn_msgs/Command and wait for its CommandAck (exit 0 accepted, 2 refused, 3 no ack)
@@ -118,8 +119,13 @@ int run_echo(const CommonOptions& o, const std::string& ros_topic) {
   if (topic == "rt/imu") {
     return echo_as<sensor_msgs_msg_dds__Imu_>(p, topic, sensor_msgs_msg_dds__Imu__desc, dds::sensor_data_profile(), o);
   }
+  if (topic.starts_with("rt/camera/") && topic.ends_with("/compressed")) {
+    return echo_as<sensor_msgs_msg_dds__CompressedImage_>(p, topic, sensor_msgs_msg_dds__CompressedImage__desc,
+                                                          dds::sensor_data_profile(), o);
+  }
   std::cerr << "cairn-station: don't know the type of " << ros_topic
-            << " (known: /points /map/points /tf_static /cairn/status /cairn/command_ack /odom /odom/lidar /imu)\n";
+            << " (known: /points /map/points /tf_static /cairn/status /cairn/command_ack /odom /odom/lidar /imu"
+               " /camera/<name>/compressed)\n";
   return 1;
 }
 
@@ -220,12 +226,18 @@ int run_command(const CommonOptions& o, const CommandArgs& a) {
   c.coverage_fraction = a.coverage_fraction;
   c.coverage_resolution_m = a.coverage_resolution_m;
   c.coverage_max_range_m = a.coverage_max_range_m;
-  if (auto r = writer.write(c); !r.ok()) {
-    std::cerr << "cairn-station: write failed: " << r.error().message << "\n";
-    return 1;
-  }
+  // Retransmitted until acknowledged: matching is not symmetric, so cairnd may not know this writer yet
+  // when the first sample goes out. cairnd answers a repeated command_id with its first ack.
   int result = 3;
+  Time next_write = monotonic_now();
   while (result == 3 && monotonic_now() < deadline) {
+    if (monotonic_now() >= next_write) {
+      if (auto r = writer.write(c); !r.ok()) {
+        std::cerr << "cairn-station: write failed: " << r.error().message << "\n";
+        return 1;
+      }
+      next_write = monotonic_now() + Duration::milliseconds(500);
+    }
     if (!acks.wait(Duration::milliseconds(100))) continue;
     acks.take_each<cairn_msgs_msg_dds__CommandAck_>([&](const cairn_msgs_msg_dds__CommandAck_& ack) {
       if (ack.command_id != c.command_id) return;

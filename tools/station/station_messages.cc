@@ -105,6 +105,13 @@ nlohmann::json to_json(const sensor_msgs_msg_dds__Imu_& m) {
           {"angular_velocity", {w.x, w.y, w.z}}, {"linear_acceleration", {a.x, a.y, a.z}}};
 }
 
+nlohmann::json to_json(const sensor_msgs_msg_dds__CompressedImage_& m) {
+  const auto data = span_of(m.data);
+  return {{"stamp_sec", m.header.stamp.sec}, {"stamp_nanosec", m.header.stamp.nanosec},
+          {"frame_id", str(m.header.frame_id)}, {"format", str(m.format)}, {"data_bytes", data.size()},
+          {"data_crc32", crc32_ieee(std::as_bytes(data))}};
+}
+
 std::string status_screen(const cairn_msgs_msg_dds__Status_& m) {
   static const char* const kStates[] = {"OK", "DEGRADED", "STALLED"};
   std::string out = fmt::format("cairnd {} — {}  mode {}{}  up {:.0f} s  cpu {:.0f}%  rss {:.0f} MB  sweeps {}\n",

@@ -10,6 +10,7 @@
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/PointCloud2.h"
 #include "tf2_msgs/msg/TFMessage.h"
@@ -22,6 +23,7 @@ nlohmann::json to_json(const cairn_msgs_msg_dds__Status_& m);
 nlohmann::json to_json(const cairn_msgs_msg_dds__CommandAck_& m);
 nlohmann::json to_json(const nav_msgs_msg_dds__Odometry_& m);
 nlohmann::json to_json(const sensor_msgs_msg_dds__Imu_& m);
+nlohmann::json to_json(const sensor_msgs_msg_dds__CompressedImage_& m);  // data as size + CRC-32
 
 // One screen of a Status sample for `cairn-station status`.
 std::string status_screen(const cairn_msgs_msg_dds__Status_& m);

@@ -1,10 +1,15 @@
-// cairnd decodes Xsens serial bytes and CANopen track encoder frames on their own stage threads, from a
-// recording (lockstep replay) exactly as from live devices; a live CAN source reports why it cannot open.
+// cairnd decodes Xsens serial bytes, CANopen track encoder frames and Ouster IMU packets on their own
+// stage threads, from a recording (lockstep replay) exactly as from live devices; a live CAN source
+// reports why it cannot open.
 
 #include <array>
+#include <bit>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -16,6 +21,7 @@
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/drivers/can/can_frame.h"
 #include "cairn/drivers/gpio/gpio_edge_record.h"
+#include "cairn/drivers/pcap/pcap_reader.h"
 #include "cairn/drivers/velodyne/vlp16_room_generator.h"
 #include "process_runner.h"
 
@@ -183,7 +189,7 @@ TEST(DaemonLiveSources, LockstepReplayOfMeasurementsIsReproducible) {
 
 // A VLP-16 on the tilted actuated mount whose angle comes from GPIO index pulses (one rising edge per
 // turn, a falling edge half-way that must be ignored), replayed: the GPIO stage hands the pulses to the
-// lidar stage, which assembles a sweep per half turn from the first pulse on.
+// lidar stage, which assembles a sweep per half turn from the first pulse on, up to the end of the data.
 constexpr const char* kActuatedProfile = R"yaml(description: "VLP-16 on a GPIO-indexed spinning mount (integration test)"
 sources:
   - name: vlp16
@@ -267,8 +273,216 @@ TEST(DaemonLiveSources, GpioIndexPulsesDriveTheActuatedSweepAssembly) {
   EXPECT_NEAR(actuated.at("period_s").get<double>(), 0.5, 1e-3) << lidar.dump(2);
   // Only the points before the first pulse (0.1 s of 754 packets/s x 384 points) have no angle.
   EXPECT_LE(actuated.at("points_without_angle").get<int>(), 80 * 384) << lidar.dump(2);
-  EXPECT_GE(lidar.at("sweeps").get<int>(), 2) << lidar.dump(2);
+  // One sweep per half turn (0.25 s) from the first pulse: 0.1–0.35, 0.35–0.6 (handed over once the 0.6 s
+  // pulse is in), 0.6–0.85, 0.85–1.1 (after the 1.1 s pulse), then at the end of the replay the points
+  // after the last pulse are placed with the extrapolated angle: 1.1–1.35 and 1.35–1.6, six in all.
+  EXPECT_EQ(lidar.at("sweeps").get<int>(), 6) << lidar.dump(2);
+  // The decoded packet times are arrival times, one packet period (1.3 ms) after the packet's first
+  // firing, so the last packet ends just past 1.6 s: that sliver of the next half turn is not a sweep.
+  EXPECT_EQ(actuated.at("partial_sweeps_discarded").get<int>(), 1) << lidar.dump(2);
+  EXPECT_EQ(lidar.at("sweeps_dropped").get<int>(), 0) << lidar.dump(2);
   EXPECT_EQ(lidar.at("decode_errors").get<int>(), 0) << lidar.dump(2);
+}
+
+// --- Ouster IMU packets (real captures of ouster-sdk's test data) ---
+
+const fs::path kOusterPcaps = fs::path(CAIRN_SHARED_DATA_DIR) / "ouster-sdk-test-pcaps";
+
+// UDP payloads of a classic little-endian libpcap file with Ethernet + IPv4 + UDP frames, by destination
+// port: a parser of its own, so the expected counts do not come from the code under test.
+std::vector<std::pair<std::uint16_t, std::vector<std::byte>>> udp_payloads(const fs::path& pcap) {
+  const std::vector<std::byte> b = read_bytes(pcap);
+  const auto u8 = [&b](std::size_t i) { return static_cast<std::uint32_t>(b.at(i)); };
+  const auto le32 = [&](std::size_t i) { return u8(i) | u8(i + 1) << 8 | u8(i + 2) << 16 | u8(i + 3) << 24; };
+  const auto be16 = [&](std::size_t i) { return static_cast<std::uint16_t>(u8(i) << 8 | u8(i + 1)); };
+  std::vector<std::pair<std::uint16_t, std::vector<std::byte>>> out;
+  EXPECT_EQ(le32(0), 0xa1b2c3d4U) << pcap;  // µs timestamps, little-endian
+  EXPECT_EQ(le32(20), 1U) << pcap;          // Ethernet
+  for (std::size_t at = 24; at + 16 <= b.size();) {
+    const std::size_t frame = at + 16;
+    const std::size_t length = le32(at + 8);
+    at = frame + length;
+    if (length < 42 || be16(frame + 12) != 0x0800 || u8(frame + 23) != 17) continue;  // IPv4 + UDP only
+    const std::size_t udp = frame + 14 + 4 * (u8(frame + 14) & 0x0fU);
+    const std::size_t udp_length = be16(udp + 4);
+    const auto first = b.begin() + static_cast<std::ptrdiff_t>(udp + 8);
+    out.emplace_back(be16(udp + 2), std::vector<std::byte>(first, first + static_cast<std::ptrdiff_t>(udp_length - 8)));
+  }
+  return out;
+}
+
+void put_f32(std::vector<std::byte>& packet, std::size_t offset, float value) {
+  const auto bits = std::bit_cast<std::uint32_t>(value);
+  for (std::size_t i = 0; i < 4; ++i) packet[offset + i] = static_cast<std::byte>(bits >> (8 * i));
+}
+
+// Replays `mcap` in lockstep and returns summary.json.
+nlohmann::json replay(const fs::path& dir, const fs::path& profile, const fs::path& mcap) {
+  const int status = run_to_completion({kCairnd.string(), "--config", profile.string(), "--replay", mcap.string(),
+                                        "--lockstep", "--no-map", "--output-dir", (dir / "out").string()},
+                                       dir / "cairnd", std::chrono::seconds(30));
+  EXPECT_EQ(status, 0) << read_file(dir / "cairnd.err");
+  return nlohmann::json::parse(read_file(dir / "out/summary.json"));
+}
+
+// Writes every datagram of `pcap` to the source's stream for its port (others skipped), at its capture
+// time, and returns the last capture time.
+Time write_pcap(daemon::RawRecordingWriter& writer, const fs::path& pcap,
+                const std::map<std::uint16_t, std::uint16_t>& stream_of_port) {
+  auto reader = drivers::PcapReader::open(pcap.string());
+  EXPECT_TRUE(reader.ok()) << pcap;
+  Time last = Time::from_seconds(0.0);
+  const auto written = (*reader)->for_each([&](const drivers::UdpDatagram& d) {
+    const auto stream = stream_of_port.find(d.dst_port);
+    if (stream == stream_of_port.end()) return;
+    writer.write(stream->second, d.capture_time, d.payload);
+    last = d.capture_time;
+  });
+  EXPECT_TRUE(written.ok());
+  return last;
+}
+
+TEST(DaemonLiveSources, OusterImuStreamOfALidarSourceIsDecodedToSamples) {
+  const fs::path pcap = kOusterPcaps / "OS-0-32-U1_v2.2.0_1024x10.pcap";
+  const fs::path metadata = kOusterPcaps / "OS-0-32-U1_v2.2.0_1024x10.json";
+  if (!fs::exists(pcap) || !fs::exists(metadata)) GTEST_SKIP() << "missing " << pcap;
+  const fs::path dir = fresh_temp_dir("daemon_live_sources_ouster_imu");
+  const fs::path profile_path = dir / "ouster.yaml";
+  std::ofstream(profile_path) << R"yaml(description: "Ouster OS0-32 with its IMU stream (integration test)"
+sources:
+  - name: os0
+    device: ouster
+    udp:
+      streams:
+        - {name: data, port: 7502}
+        - {name: imu, port: 7503}
+    expected_rate_hz: 740
+    queue: {depth: 1024, overflow: never_drop}
+    ouster: {metadata_path: ")yaml" << metadata.string() << R"yaml("}
+    lidar: {min_range_m: 0.3, max_range_m: 50.0}
+realtime: {enabled: false}
+)yaml";
+  // Expected: the LEGACY IMU packets of the capture (port 7503, 48 bytes), counted here.
+  std::size_t imu_packets = 0;
+  std::vector<std::byte> last_imu;
+  for (const auto& [port, payload] : udp_payloads(pcap)) {
+    if (port != 7503 || payload.size() != 48) continue;
+    ++imu_packets;
+    last_imu = payload;
+  }
+  ASSERT_EQ(imu_packets, 10U);  // SOURCE.md: 10 × 48 B
+
+  const daemon::RobotProfile profile = daemon::load_robot_profile(profile_path);
+  const daemon::RawStreamTable streams(profile);
+  const auto data = streams.find_by_topic("/os0/data");
+  const auto imu = streams.find_by_topic("/os0/imu");
+  ASSERT_TRUE(data && imu) << "stream topics changed";
+  {
+    daemon::RawRecordingWriter writer(dir / "input.mcap", profile, streams, /*deterministic=*/true);
+    Time t = write_pcap(writer, pcap, {{7502, *data}, {7503, *imu}});
+    // Malformed IMU packets after the capture, one per reason.
+    std::vector<std::vector<std::byte>> bad(5, last_imu);
+    bad[0].resize(47);                                                   // imu_bad_size
+    bad[1].resize(49);                                                   // imu_bad_size
+    put_f32(bad[2], 24, std::numeric_limits<float>::quiet_NaN());        // imu_non_finite_value
+    put_f32(bad[3], 28, 100.0F);                                         // 100 g: imu_implausible_value
+    std::fill(bad[4].begin() + 16, bad[4].begin() + 24, std::byte{0});  // gyro read time 0: imu_zero_timestamp
+    for (const std::vector<std::byte>& packet : bad) writer.write(*imu, t += Duration::milliseconds(1), packet);
+    writer.close();
+  }
+  const nlohmann::json s = replay(dir, profile_path, dir / "input.mcap");
+  const nlohmann::json& lidar = s.at("lidar").at("decode.os0");
+  EXPECT_EQ(lidar.at("packets").get<int>(), 64) << lidar.dump(2);  // the lidar stream is decoded as before
+  EXPECT_EQ(lidar.at("other_packets").get<int>(), 0) << lidar.dump(2);
+  const nlohmann::json& decoded = lidar.at("imu");
+  EXPECT_EQ(decoded.at("packets").get<std::size_t>(), imu_packets + 5) << decoded.dump(2);
+  EXPECT_EQ(decoded.at("samples").get<std::size_t>(), imu_packets) << decoded.dump(2);
+  EXPECT_EQ(decoded.at("samples_lost").get<int>(), 0);
+  EXPECT_EQ(decoded.at("decode_errors").get<int>(), 5) << decoded.dump(2);
+  const nlohmann::json& reasons = decoded.at("errors_by_reason");
+  EXPECT_EQ(reasons.value("imu_bad_size", 0), 2) << reasons.dump();
+  EXPECT_EQ(reasons.value("imu_non_finite_value", 0), 1) << reasons.dump();
+  EXPECT_EQ(reasons.value("imu_implausible_value", 0), 1) << reasons.dump();
+  EXPECT_EQ(reasons.value("imu_zero_timestamp", 0), 1) << reasons.dump();
+  // A static sensor: |a| is gravity in m/s² (1 g in the packet), |ω| a gyro bias of about 1 deg/s in rad/s.
+  const nlohmann::json& a = decoded.at("acceleration_norm_m_s2");
+  EXPECT_NEAR(a.at("mean").get<double>(), 9.81, 0.3) << decoded.dump(2);
+  EXPECT_GT(a.at("min").get<double>(), 9.3) << decoded.dump(2);
+  EXPECT_LT(a.at("max").get<double>(), 10.3) << decoded.dump(2);
+  EXPECT_GT(decoded.at("angular_rate_max_rad_s").get<double>(), 0.005) << decoded.dump(2);
+  EXPECT_LT(decoded.at("angular_rate_max_rad_s").get<double>(), 0.05) << decoded.dump(2);
+  EXPECT_EQ(decoded.at("clock").at("resets").get<int>(), 0) << decoded.dump(2);
+
+  const nlohmann::json& m = s.at("measurements").at("os0");
+  EXPECT_EQ(m.at("kind").get<std::string>(), "imu");
+  EXPECT_EQ(m.at("samples").get<std::size_t>(), imu_packets);
+  EXPECT_EQ(m.at("device_clock_samples").get<std::size_t>(), imu_packets) << m.dump(2);
+  EXPECT_NEAR(m.at("rate_hz").get<double>(), 100.0, 5.0) << m.dump(2);  // the OS IMU runs at 100 Hz
+}
+
+TEST(DaemonLiveSources, OusterImuOnlySourceDecodesAccel32Gyro32NmeaPackets) {
+  // Zone-monitor firmware, IMU profile ACCEL32_GYRO32_NMEA, its IMU stream on port 7513.
+  const fs::path pcap = kOusterPcaps / "imu_zm_no_lidar.pcap";
+  if (!fs::exists(pcap)) GTEST_SKIP() << "missing " << pcap;
+  const fs::path dir = fresh_temp_dir("daemon_live_sources_ouster_imu_only");
+  const fs::path profile_path = dir / "ouster-imu.yaml";
+  std::ofstream(profile_path) << R"yaml(description: "Ouster IMU stream as its own source (integration test)"
+sources:
+  - name: os0_imu
+    device: ouster
+    udp:
+      streams:
+        - {name: imu, port: 7513}
+    expected_rate_hz: 100
+    queue: {depth: 1024, overflow: never_drop}
+realtime: {enabled: false}
+)yaml";
+  // Expected: the measurements with their valid bit (status bit 0 at +10 of each 36-byte block after the
+  // 32-byte header and the 100-byte NMEA block), counted here.
+  std::size_t packets = 0;
+  std::size_t valid = 0;
+  std::vector<std::byte> last_imu;
+  for (const auto& [port, payload] : udp_payloads(pcap)) {
+    if (port != 7513) continue;
+    ++packets;
+    last_imu = payload;
+    for (std::size_t at = 132; at + 36 + 32 <= payload.size(); at += 36) {
+      valid += (static_cast<unsigned>(payload[at + 10]) & 1U) != 0 ? 1 : 0;
+    }
+  }
+  ASSERT_EQ(packets, 8U);  // SOURCE.md: 8 × 452 B
+  ASSERT_EQ(valid, 64U);
+
+  const daemon::RobotProfile profile = daemon::load_robot_profile(profile_path);
+  const daemon::RawStreamTable streams(profile);
+  const auto imu = streams.find_by_topic("/os0_imu/imu");
+  ASSERT_TRUE(imu) << "stream topics changed";
+  {
+    daemon::RawRecordingWriter writer(dir / "input.mcap", profile, streams, /*deterministic=*/true);
+    Time t = write_pcap(writer, pcap, {{7513, *imu}});
+    std::vector<std::vector<std::byte>> bad(3, last_imu);
+    bad[0].resize(453);               // imu_bad_size
+    bad[1][0] = std::byte{1};         // a lidar packet type: imu_bad_packet_type
+    for (std::size_t at = 132; at + 36 + 32 <= bad[2].size(); at += 36) bad[2][at + 10] = std::byte{0};  // 8 invalid
+    for (const std::vector<std::byte>& packet : bad) writer.write(*imu, t += Duration::milliseconds(1), packet);
+    writer.close();
+  }
+  const nlohmann::json s = replay(dir, profile_path, dir / "input.mcap");
+  const nlohmann::json& decoded = s.at("imu").at("decode.os0_imu");
+  EXPECT_EQ(decoded.at("packets").get<std::size_t>(), packets + 3) << decoded.dump(2);
+  EXPECT_EQ(decoded.at("samples").get<std::size_t>(), valid) << decoded.dump(2);
+  const nlohmann::json& reasons = decoded.at("errors_by_reason");
+  EXPECT_EQ(reasons.value("imu_bad_size", 0), 1) << reasons.dump();
+  EXPECT_EQ(reasons.value("imu_bad_packet_type", 0), 1) << reasons.dump();
+  EXPECT_EQ(reasons.value("imu_invalid_measurement", 0), 8) << reasons.dump();
+  EXPECT_EQ(decoded.at("decode_errors").get<int>(), 10) << decoded.dump(2);
+  const nlohmann::json& a = decoded.at("acceleration_norm_m_s2");
+  EXPECT_NEAR(a.at("mean").get<double>(), 9.81, 0.3) << decoded.dump(2);
+  EXPECT_GT(a.at("min").get<double>(), 9.3) << decoded.dump(2);
+  EXPECT_LT(a.at("max").get<double>(), 10.3) << decoded.dump(2);
+  EXPECT_LT(decoded.at("angular_rate_max_rad_s").get<double>(), 0.1) << decoded.dump(2);
+  EXPECT_EQ(s.at("measurements").at("os0_imu").at("samples").get<std::size_t>(), valid);
+  EXPECT_EQ(s.at("measurements").at("os0_imu").at("device_clock_samples").get<std::size_t>(), valid);
 }
 
 TEST(DaemonLiveSources, LiveCanSourceWithoutSocketCanReportsWhy) {

@@ -12,7 +12,7 @@ set(fast_packages
   "std_msgs:Header"
   "geometry_msgs:Point,Quaternion,Vector3,Pose,Transform,TransformStamped"
   "tf2_msgs:TFMessage"
-  "sensor_msgs:PointField,PointCloud2"
+  "sensor_msgs:PointField,PointCloud2,CompressedImage"
   "cairn_msgs:Status,Command,CommandAck")
 set(fast_sources)
 foreach(entry ${fast_packages})
@@ -45,10 +45,12 @@ cairn_target_defaults(fastdds_peer)
 
 add_executable(dds_interop_test dds_interop_test.cc ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc)
 target_include_directories(dds_interop_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
-target_link_libraries(dds_interop_test PRIVATE nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+# cairn_daemon / cairn_drivers: the camera test writes its recording with RawRecordingWriter.
+target_link_libraries(dds_interop_test PRIVATE cairn_daemon cairn_drivers nlohmann_json::nlohmann_json GTest::gtest
+  GTest::gtest_main)
 target_compile_definitions(dds_interop_test PRIVATE
   CAIRN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CAIRN_BINARY_DIR="${CMAKE_BINARY_DIR}"
-  FASTDDS_PEER="$<TARGET_FILE:fastdds_peer>")
+  CAIRN_SHARED_DATA_DIR="${CAIRN_SHARED_DATA_DIR}" FASTDDS_PEER="$<TARGET_FILE:fastdds_peer>")
 cairn_target_defaults(dds_interop_test)
 add_dependencies(dds_interop_test cairnd cairn cairn-station fastdds_peer)
 set_target_properties(dds_interop_test PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_SOURCE_DIR}/tests/netns-run")

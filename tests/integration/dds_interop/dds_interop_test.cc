@@ -2,6 +2,9 @@
 //  - a Fast DDS subscriber (fastdds_peer, from the same IDL via fastddsgen) receives rt/points,
 //    rt/map/points, rt/tf_static and rt/cairn/status during a replay, and every sample it got equals
 //    what cairnd logged as published (--dds-log: header, layout, size and CRC-32 of the cloud bytes);
+//  - a Fast DDS subscriber receives rt/camera/<name>/compressed during the replay of a recording of
+//    camera frame records (MJPG passed through, YUYV as PNG): the bytes equal what cairnd logged and, for
+//    JPEG, what was recorded;
 //  - a Fast DDS publisher sends cairn_msgs/Command and cairnd acknowledges it;
 //  - cairn-station (Cyclone) lists the topics, echoes /tf_static, commands the robot and saves the map.
 // ctest runs this binary inside tests/netns-run (a network namespace with only lo, multicast on); the
@@ -11,10 +14,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -22,6 +27,13 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../../support/tiny_jpeg.h"
+#include "cairn/core/crc32.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/raw_recording_writer.h"
+#include "cairn/daemon/raw_stream_table.h"
+#include "cairn/drivers/camera/camera_frame_record.h"
+#include "cairn/drivers/camera/pixel_format.h"
 #include "process_runner.h"
 
 namespace cairn::testing {
@@ -180,11 +192,259 @@ TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
   EXPECT_TRUE(matches_a_map) << ply.substr(0, 300);
 }
 
+// Two cameras: cam0 MJPG (tiny JPEGs, each with its own comment), cam1 YUYV.
+fs::path write_camera_profile(const fs::path& dir, double camera_max_rate_hz = 0.0) {
+  const fs::path p = dir / "dds-cameras.yaml";
+  std::ofstream out(p);
+  out << "description: \"integration tests: two cameras\"\nbase_frame: base_link\nsources:\n"
+         "  - name: cam0\n    device: v4l2_camera\n"
+         "    v4l2: {device_path: /dev/video0, width: 64, height: 48, frame_rate_hz: 10, pixel_format: MJPG}\n"
+         "    expected_rate_hz: 10\n    critical: false\n    queue: {depth: 16, overflow: drop_oldest}\n"
+         "  - name: cam1\n    device: v4l2_camera\n"
+         "    v4l2: {device_path: /dev/video1, width: 32, height: 16, frame_rate_hz: 5, pixel_format: YUYV}\n"
+         "    expected_rate_hz: 5\n    critical: false\n    queue: {depth: 16, overflow: drop_oldest}\n"
+         "health:\n  period_s: 0.1\nrealtime:\n  enabled: false\n"
+         "dds:\n  enabled: true\n  config_file: "
+      << kLoopbackConfig.string() << "\n  status_period_s: 0.5\n  camera_max_rate_hz: " << camera_max_rate_hz << "\n";
+  return p;
+}
+
+std::vector<std::byte> camera_record(std::uint32_t fourcc, std::uint32_t width, std::uint32_t height,
+                                     std::uint32_t stride, std::uint32_t sequence, std::int64_t device_time_ns,
+                                     const std::vector<std::uint8_t>& payload) {
+  drivers::CameraFrameRecordHeader h;
+  h.fourcc = fourcc;
+  h.width = width;
+  h.height = height;
+  h.bytes_per_line = stride;
+  h.sequence = sequence;
+  h.flags = drivers::CameraFrameRecordFlags::kDeviceTimeMonotonic;
+  h.device_time_ns = device_time_ns;
+  std::vector<std::byte> record(drivers::kCameraFrameRecordHeaderBytes + payload.size());
+  EXPECT_TRUE(drivers::encode_camera_frame_record(h, std::as_bytes(std::span(payload)), record).ok());
+  return record;
+}
+
+struct RecordedJpeg {
+  std::size_t bytes = 0;
+  std::uint32_t crc = 0;
+};
+
+constexpr std::uint32_t kJpegFrames = 40;  // 4 s at 10 Hz
+constexpr std::uint32_t kYuyvFrames = 20;  // 4 s at 5 Hz
+
+// cam0: kJpegFrames tiny JPEGs (each with its own comment) at 10 Hz; cam1: kYuyvFrames YUYV frames at
+// 5 Hz. Returns the JPEGs' size and CRC by camera sequence.
+std::map<std::uint32_t, RecordedJpeg> write_camera_recording(const fs::path& profile_path, const fs::path& recording) {
+  std::map<std::uint32_t, RecordedJpeg> recorded;
+  const daemon::RobotProfile profile = daemon::load_robot_profile(profile_path);
+  const daemon::RawStreamTable streams(profile);
+  const std::uint16_t cam0 = streams.streams_of(0).at(0);
+  const std::uint16_t cam1 = streams.streams_of(1).at(0);
+  daemon::RawRecordingWriter writer(recording, profile, streams, true);
+  const std::int64_t t0 = 1'700'000'000'000'000'000;  // log (receive) time
+  const std::int64_t d0 = 5'000'000'000'000;           // device time, CLOCK_MONOTONIC
+  for (std::uint32_t i = 0; i < kJpegFrames; ++i) {
+    const std::vector<std::uint8_t> jpeg = testing::tiny_jpeg(64, 48, "cairn test frame " + std::to_string(i));
+    recorded[i] = {jpeg.size(), crc32_ieee(std::as_bytes(std::span(jpeg)))};
+    const std::int64_t dt = static_cast<std::int64_t>(i) * 100'000'000;
+    EXPECT_TRUE(writer.write(cam0, Time::from_ns(t0 + dt + 3'000'000),
+                             camera_record(drivers::kFourccMjpeg, 64, 48, 0, i, d0 + dt, jpeg)));
+    if (i % 2 == 0) {
+      std::vector<std::uint8_t> yuyv(32 * 2 * 16);
+      for (std::size_t k = 0; k < yuyv.size(); ++k) yuyv[k] = static_cast<std::uint8_t>(16 + (k * 7 + i) % 220);
+      EXPECT_TRUE(writer.write(cam1, Time::from_ns(t0 + dt + 5'000'000),
+                               camera_record(drivers::kFourccYuyv, 32, 16, 64, i / 2, d0 + dt + 1'000'000, yuyv)));
+    }
+  }
+  writer.close();
+  return recorded;
+}
+
+TEST(DdsInterop, FastDdsSubscriberReceivesCameraImagesAsRecorded) {
+  REQUIRE_NAMESPACE();
+  const fs::path dir = fresh_temp_dir("dds-camera");
+  const fs::path profile_path = write_camera_profile(dir);
+  const fs::path recording = dir / "cameras.mcap";
+  std::map<std::uint32_t, RecordedJpeg> recorded = write_camera_recording(profile_path, recording);
+  ASSERT_EQ(recorded.size(), kJpegFrames);
+
+  ChildProcess peer({kPeer.string(), "listen", "--seconds", "12", "--cameras", "cam0,cam1", "--out",
+                     (dir / "fast.jsonl").string()},
+                    {}, dir / "peer");
+  std::this_thread::sleep_for(1500ms);  // the peer is up before cairnd publishes (images are volatile)
+  ChildProcess cairnd({kCairnd.string(), "--config", profile_path.string(), "--replay", recording.string(),
+                       "--output-dir", (dir / "out").string(), "--dds-log", (dir / "sent.jsonl").string()},
+                      {}, dir / "cairnd");
+  // While cairnd replays: cairn-station echoes one JPEG frame.
+  EXPECT_EQ(run_to_completion({kStation.string(), "--dds-config", kLoopbackConfig.string(), "--timeout-s", "10",
+                               "echo", "/camera/cam0/compressed", "--count", "1"},
+                              dir / "station-echo", 30s),
+            0)
+      << read_file(dir / "station-echo.err");
+  ASSERT_EQ(cairnd.wait_for(60s), 0) << cairnd.stderr_text();
+  ASSERT_TRUE(peer.wait_for(30s).has_value());
+
+  const std::vector<json> sent = read_lines(dir / "sent.jsonl");
+  const std::vector<json> got = read_lines(dir / "fast.jsonl");
+  const json summary = json::parse(read_file(dir / "out/summary.json"));
+
+  // With the rate limit off the camera stage hands over every frame; the outlet publishes the newest
+  // (a frame still unpublished when the next arrives is replaced: on this shared machine, rarely).
+  // Every published JPEG is byte-identical to the recorded one.
+  const auto sent_jpeg = on_topic(sent, "rt/camera/cam0/compressed");
+  EXPECT_EQ(summary["camera"]["decode.cam0"]["published"], kJpegFrames);
+  EXPECT_EQ(summary["camera"]["decode.cam0"]["errors"], 0);
+  EXPECT_EQ(summary["camera"]["decode.cam1"]["published"], kYuyvFrames);
+  ASSERT_GE(sent_jpeg.size(), kJpegFrames * 3 / 4) << read_file(dir / "sent.jsonl").substr(0, 2000);
+  std::set<std::uint32_t> sequences;
+  for (const json& s : sent_jpeg) {
+    const std::uint32_t seq = s.at("camera_sequence");
+    sequences.insert(seq);
+    ASSERT_TRUE(recorded.count(seq)) << s.dump();
+    EXPECT_EQ(s.at("format"), "jpeg");
+    EXPECT_EQ(s.at("frame_id"), "cam0");
+    EXPECT_EQ(s.at("data_bytes").get<std::size_t>(), recorded[seq].bytes);
+    EXPECT_EQ(s.at("data_crc32").get<std::uint32_t>(), recorded[seq].crc);
+    // Header stamp: the record's device time.
+    EXPECT_EQ(s.at("stamp_sec").get<std::int64_t>() * 1'000'000'000 + s.at("stamp_nanosec").get<std::int64_t>(),
+              5'000'000'000'000 + static_cast<std::int64_t>(seq) * 100'000'000);
+  }
+  EXPECT_EQ(sequences.size(), sent_jpeg.size());
+  const auto sent_png = on_topic(sent, "rt/camera/cam1/compressed");
+  ASSERT_GE(sent_png.size(), kYuyvFrames * 3 / 4);
+  for (const json& s : sent_png) {
+    EXPECT_EQ(s.at("format"), "png");
+    EXPECT_EQ(s.at("frame_id"), "cam1");
+    EXPECT_EQ(s.at("width"), 32);
+    EXPECT_GT(s.at("data_bytes").get<std::size_t>(), 57U);  // signature + IHDR + IDAT + IEND chunks
+  }
+  EXPECT_EQ(summary["dds"]["camera_frames_published"], sent_jpeg.size() + sent_png.size());
+
+  // The Fast DDS peer (best effort, sensor_data QoS): what arrived equals what cairnd sent.
+  for (const char* topic : {"rt/camera/cam0/compressed", "rt/camera/cam1/compressed"}) {
+    const auto sent_topic = on_topic(sent, topic);
+    const auto got_topic = on_topic(got, topic);
+    EXPECT_GE(got_topic.size(), sent_topic.size() * 2 / 3) << topic << ": received " << got_topic.size();
+    std::map<std::pair<std::int64_t, std::int64_t>, json> by_stamp;
+    for (const json& s : sent_topic) by_stamp[{s["stamp_sec"], s["stamp_nanosec"]}] = s;
+    for (const json& g : got_topic) {
+      const auto it = by_stamp.find({g["stamp_sec"], g["stamp_nanosec"]});
+      ASSERT_NE(it, by_stamp.end()) << "received an image cairnd did not log: " << g.dump();
+      for (const char* key : {"frame_id", "format", "data_bytes", "data_crc32"}) {
+        EXPECT_EQ(it->second.at(key), g.at(key)) << key << " of " << g.dump();
+      }
+    }
+  }
+
+  // cairn-station decoded the same type.
+  const json echoed = json::parse(read_file(dir / "station-echo.out"));
+  EXPECT_EQ(echoed["topic"], "rt/camera/cam0/compressed");
+  EXPECT_EQ(echoed["format"], "jpeg");
+  bool echoed_a_sent_frame = false;
+  for (const json& s : sent_jpeg) {
+    echoed_a_sent_frame = echoed_a_sent_frame ||
+                          (s["data_crc32"] == echoed["data_crc32"] && s["data_bytes"] == echoed["data_bytes"]);
+  }
+  EXPECT_TRUE(echoed_a_sent_frame) << echoed.dump();
+}
+
+// camera_max_rate_hz: the outlet takes at most that many frames a second per camera; the camera stage
+// skips the others before converting them.
+TEST(DdsInterop, CameraRateLimitThinsFramesBeforeConversion) {
+  REQUIRE_NAMESPACE();
+  const fs::path dir = fresh_temp_dir("dds-camera-rate");
+  const fs::path profile_path = write_camera_profile(dir, 2.0);
+  const fs::path recording = dir / "cameras.mcap";
+  const std::map<std::uint32_t, RecordedJpeg> recorded = write_camera_recording(profile_path, recording);
+  ChildProcess cairnd({kCairnd.string(), "--config", profile_path.string(), "--replay", recording.string(),
+                       "--output-dir", (dir / "out").string(), "--dds-log", (dir / "sent.jsonl").string()},
+                      {}, dir / "cairnd");
+  ASSERT_EQ(cairnd.wait_for(60s), 0) << cairnd.stderr_text();
+  const std::vector<json> sent = read_lines(dir / "sent.jsonl");
+  const json summary = json::parse(read_file(dir / "out/summary.json"));
+  // 4 s of frames at 2 Hz: 8 or 9 taken (fewer if the replay stalls and catches up; never more than
+  // the limit allows, whatever the machine's load).
+  const auto sent_jpeg = on_topic(sent, "rt/camera/cam0/compressed");
+  EXPECT_GE(sent_jpeg.size(), 4U);
+  EXPECT_LE(sent_jpeg.size(), 10U);
+  const json& cam0 = summary["camera"]["decode.cam0"];
+  EXPECT_EQ(cam0["records"], kJpegFrames);
+  EXPECT_EQ(cam0["published"].get<std::size_t>() + cam0["skipped"].get<std::size_t>(), kJpegFrames);
+  EXPECT_EQ(cam0["published"].get<std::size_t>(), sent_jpeg.size());
+  for (std::size_t i = 1; i < sent_jpeg.size(); ++i) {
+    EXPECT_GT(sent_jpeg[i]["camera_sequence"].get<std::uint32_t>(),
+              sent_jpeg[i - 1]["camera_sequence"].get<std::uint32_t>());
+  }
+  for (const json& s : sent_jpeg) {
+    EXPECT_EQ(s.at("data_crc32").get<std::uint32_t>(), recorded.at(s.at("camera_sequence")).crc);
+  }
+  EXPECT_LE(on_topic(sent, "rt/camera/cam1/compressed").size(), 10U);
+}
+
+// IMU samples decoded by cairnd (here an Ouster IMU stream imported from a real capture) go out on /imu in
+// the source's frame; cairn-station receives samples equal to ones cairnd logged as published.
+TEST(DdsInterop, OusterImuSamplesArePublishedOnImu) {
+  REQUIRE_NAMESPACE();
+  const fs::path pcap = fs::path(CAIRN_SHARED_DATA_DIR) / "ouster-sdk-test-pcaps/imu_zm_no_lidar.pcap";
+  if (!fs::exists(pcap)) GTEST_SKIP() << "missing " << pcap;
+  const fs::path dir = fresh_temp_dir("dds-imu");
+  const fs::path profile = dir / "ouster-imu.yaml";
+  std::ofstream(profile) << "description: \"Ouster IMU stream over DDS (integration test)\"\n"
+                         << "sources:\n  - name: os0_imu\n    device: ouster\n    udp:\n      streams:\n"
+                         << "        - {name: imu, port: 7513}\n    expected_rate_hz: 100\n"
+                         << "realtime: {enabled: false}\n"
+                         << "dds:\n  enabled: true\n  domain_id: 0\n  config_file: " << kLoopbackConfig.string()
+                         << "\n  status_period_s: 0.5\n";
+  ASSERT_EQ(run_to_completion({kCairn.string(), "import", "pcap", pcap.string(), "--profile", profile.string(), "-o",
+                               (dir / "imu.mcap").string()},
+                              dir / "import"),
+            0)
+      << read_file(dir / "import.err");
+  ChildProcess station({kStation.string(), "--dds-config", kLoopbackConfig.string(), "--timeout-s", "30", "echo",
+                        "/imu", "--count", "3"},
+                       {}, dir / "station");
+  std::this_thread::sleep_for(1500ms);  // the station is up before cairnd publishes (best effort)
+  // Slowed down so the outlet's latest-value hand-over publishes most samples and the station matches first.
+  ASSERT_EQ(run_to_completion({kCairnd.string(), "--config", profile.string(), "--replay", (dir / "imu.mcap").string(),
+                               "--rate", "0.2", "--no-map", "--output-dir", (dir / "out").string(), "--dds-log",
+                               (dir / "sent.jsonl").string()},
+                              dir / "cairnd", 90s),
+            0)
+      << read_file(dir / "cairnd.err");
+  const auto station_status = station.wait_for(30s);
+  ASSERT_TRUE(station_status.has_value());
+  EXPECT_EQ(*station_status, 0) << station.stderr_text();
+
+  const auto sent = on_topic(read_lines(dir / "sent.jsonl"), "rt/imu");
+  ASSERT_FALSE(sent.empty());
+  for (const json& s : sent) {
+    EXPECT_EQ(s.at("frame_id"), "os0_imu");
+    const std::vector<double> a = s.at("linear_acceleration");
+    EXPECT_NEAR(std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), 9.81, 0.5) << s.dump();  // a static sensor
+  }
+  std::size_t echoed = 0;
+  std::istringstream lines(read_file(dir / "station.out"));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty()) continue;
+    const json g = json::parse(line);
+    ++echoed;
+    bool was_sent = false;
+    for (const json& s : sent) {
+      was_sent = was_sent || (s["stamp_sec"] == g["stamp_sec"] && s["stamp_nanosec"] == g["stamp_nanosec"] &&
+                              s["linear_acceleration"] == g["linear_acceleration"] &&
+                              s["angular_velocity"] == g["angular_velocity"] && s["frame_id"] == g["frame_id"]);
+    }
+    EXPECT_TRUE(was_sent) << "received an IMU sample cairnd did not log: " << g.dump();
+  }
+  EXPECT_EQ(echoed, 3U);
+}
+
 TEST(DdsInterop, CommandsFromFastDdsAndFromCairnStationAreAcknowledged) {
   REQUIRE_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-command");
   const fs::path profile = write_dds_profile(dir);
-  ChildProcess cairnd({kCairnd.string(), "--config", profile.string(), "--duration-s", "20", "--no-map",
+  ChildProcess cairnd({kCairnd.string(), "--config", profile.string(), "--duration-s", "45", "--no-map",
                        "--output-dir", (dir / "out").string(), "--dds-log", (dir / "sent.jsonl").string()},
                       {}, dir / "cairnd");
   const fs::path acks = dir / "fast-acks.jsonl";
@@ -218,11 +478,19 @@ TEST(DdsInterop, CommandsFromFastDdsAndFromCairnStationAreAcknowledged) {
                                "status", "--once"},
                               dir / "station-status", 30s),
             0);
+  // A retransmitted command (same sender and id, here with another mode) gets the first ack, not a re-run.
+  EXPECT_EQ(run_to_completion({kPeer.string(), "command", "--kind", "1", "--mode", "hold", "--id", "4242",
+                               "--seconds", "15", "--out", acks.string()},
+                              dir / "peer-mode-again", 30s),
+            0);
   cairnd.send_signal(SIGTERM);
   ASSERT_EQ(cairnd.wait_for(30s), 0) << cairnd.stderr_text();
 
   const std::vector<json> got = read_lines(acks);
-  ASSERT_EQ(got.size(), 2U);
+  ASSERT_EQ(got.size(), 3U);
+  EXPECT_EQ(got[2]["command_id"], 4242);
+  EXPECT_EQ(got[2]["mode"], "explore");
+  EXPECT_EQ(got[2]["paused"], false);
   EXPECT_EQ(got[0]["command_id"], 4242);
   EXPECT_EQ(got[0]["result"], 0);  // ACCEPTED
   EXPECT_EQ(got[0]["mode"], "explore");
@@ -231,7 +499,20 @@ TEST(DdsInterop, CommandsFromFastDdsAndFromCairnStationAreAcknowledged) {
   EXPECT_NE(got[1]["reason"].get<std::string>().find("exploration"), std::string::npos);
 
   // cairnd's own record of the acks matches what the peer received.
-  const auto sent_acks = on_topic(read_lines(dir / "sent.jsonl"), "rt/cairn/command_ack");
+  // Retransmissions are answered with the first ack and flagged as repeats; each command ran once.
+  std::vector<json> sent_acks;
+  for (const json& a : on_topic(read_lines(dir / "sent.jsonl"), "rt/cairn/command_ack")) {
+    if (a.at("repeat") == true) {
+      bool matches_first = false;
+      for (const json& first : sent_acks) {
+        matches_first = matches_first || (first.at("command_id") == a.at("command_id") &&
+                                          first.at("result") == a.at("result") && first.at("mode") == a.at("mode"));
+      }
+      EXPECT_TRUE(matches_first) << a.dump();
+    } else {
+      sent_acks.push_back(a);
+    }
+  }
   ASSERT_EQ(sent_acks.size(), 4U);
   for (std::size_t i = 0; i < 2; ++i) {
     for (const char* key : {"command_id", "kind", "result", "reason", "mode", "paused"}) {

@@ -1,12 +1,14 @@
 // A Fast DDS 2.9 participant standing in for a ROS 2 ground station on rmw_fastrtps (dds.md §2-3), built
 // from cairn's IDL by fastddsgen. Test helper for dds_interop_test; never linked into cairnd.
-//   fastdds_peer listen --seconds S --out FILE
-//       subscribes rt/points, rt/map/points, rt/tf_static, rt/cairn/status with the QoS the ROS tools
-//       use and writes one JSON line per sample with the keys of cairnd's --dds-log
+//   fastdds_peer listen --seconds S --out FILE [--cameras NAME[,NAME...]]
+//       subscribes rt/points, rt/map/points, rt/tf_static, rt/cairn/status (and rt/camera/NAME/compressed
+//       per camera) with the QoS the ROS tools use and writes one JSON line per sample with the keys of
+//       cairnd's --dds-log
 //   fastdds_peer command --kind K [--mode M] --id N --out FILE [--seconds S]
 //       publishes one cairn_msgs/Command on rt/cairn/command and writes the matching CommandAck
 // Exit code 0 on success, 3 when nothing (or no ack) arrived, 1 on usage/start-up errors.
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -33,6 +35,7 @@
 #include "cairn_msgs/msg/CommandAckPubSubTypes.h"
 #include "cairn_msgs/msg/CommandPubSubTypes.h"
 #include "cairn_msgs/msg/StatusPubSubTypes.h"
+#include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
@@ -84,6 +87,12 @@ nlohmann::json cloud_json(const std::string& topic, const sensor_msgs::msg::dds_
           {"is_dense", m.is_dense()}};
 }
 
+nlohmann::json image_json(const std::string& topic, const sensor_msgs::msg::dds_::CompressedImage_& m) {
+  return {{"topic", topic}, {"stamp_sec", m.header().stamp().sec()}, {"stamp_nanosec", m.header().stamp().nanosec()},
+          {"frame_id", m.header().frame_id()}, {"format", m.format()}, {"data_bytes", m.data().size()},
+          {"data_crc32", crc_of(m.data())}};
+}
+
 nlohmann::json tf_json(const tf2_msgs::msg::dds_::TFMessage_& m) {
   nlohmann::json transforms = nlohmann::json::array();
   for (const auto& t : m.transforms()) {
@@ -121,7 +130,18 @@ int drain(DataReader* reader, std::ofstream& out, ToJson&& to_json) {
   return n;
 }
 
-int listen(double seconds, const std::string& out_path) {
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> names;
+  std::size_t start = 0;
+  while (start < list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) names.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return names;
+}
+
+int listen(double seconds, const std::string& out_path, const std::vector<std::string>& cameras) {
   std::ofstream out(out_path);
   DomainParticipant* p = make_participant();
   TypeSupport cloud(new sensor_msgs::msg::dds_::PointCloud2_PubSubType());
@@ -130,6 +150,8 @@ int listen(double seconds, const std::string& out_path) {
   cloud.register_type(p);
   tf.register_type(p);
   status.register_type(p);
+  TypeSupport image(new sensor_msgs::msg::dds_::CompressedImage_PubSubType());
+  image.register_type(p);
   Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
   Topic* points_topic = p->create_topic("rt/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* map_topic = p->create_topic("rt/map/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
@@ -140,6 +162,13 @@ int listen(double seconds, const std::string& out_path) {
   DataReader* map = sub->create_datareader(map_topic, reader_qos(true, true, 10));
   DataReader* tfr = sub->create_datareader(tf_topic, reader_qos(true, true, 100));
   DataReader* st = sub->create_datareader(status_topic, reader_qos(true, false, 10));
+  // Images as image_transport's compressed subscriber would: sensor_data QoS.
+  std::vector<std::pair<std::string, DataReader*>> image_readers;
+  for (const std::string& name : cameras) {
+    const std::string topic = "rt/camera/" + name + "/compressed";
+    Topic* t = p->create_topic(topic, image.get_type_name(), TOPIC_QOS_DEFAULT);
+    image_readers.emplace_back(topic, sub->create_datareader(t, reader_qos(false, false, 50)));
+  }
   int n = 0;
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end) {
@@ -147,6 +176,11 @@ int listen(double seconds, const std::string& out_path) {
     n += drain<sensor_msgs::msg::dds_::PointCloud2_>(map, out, [](const auto& m) { return cloud_json("rt/map/points", m); });
     n += drain<tf2_msgs::msg::dds_::TFMessage_>(tfr, out, tf_json);
     n += drain<cairn_msgs::msg::dds_::Status_>(st, out, status_json);
+    for (const auto& entry : image_readers) {
+      const std::string& topic = entry.first;
+      n += drain<sensor_msgs::msg::dds_::CompressedImage_>(entry.second, out,
+                                                           [&topic](const auto& m) { return image_json(topic, m); });
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   p->delete_contained_entities();
@@ -189,15 +223,22 @@ int command(std::uint8_t kind, const std::string& mode, std::uint64_t id, double
   c.waypoint().position().x(1.5);
   c.waypoint().orientation().w(1.0);
   c.coverage_fraction(0.5);
-  if (!writer->write(&c)) {
-    std::cerr << "fastdds_peer: write failed\n";
-    return 1;
-  }
+  // Like cairn-station, retransmit until acknowledged: matching is not symmetric, so cairnd's reader may
+  // not know this writer yet when the first sample goes out. cairnd answers repeats without re-executing.
+  auto next_write = Clock::now();
   while (rc == 3 && Clock::now() < end) {
+    if (Clock::now() >= next_write) {
+      if (!writer->write(&c)) {
+        std::cerr << "fastdds_peer: write failed\n";
+        return 1;
+      }
+      next_write = Clock::now() + std::chrono::milliseconds(500);
+    }
     cairn_msgs::msg::dds_::CommandAck_ a;
     SampleInfo info;
     while (acks->take_next_sample(&a, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data || a.command_id() != id) continue;
+      // Repeats of the ack (answers to retransmissions) are identical; the first one is the answer.
+      if (!info.valid_data || a.command_id() != id || rc == 0) continue;
       out << ack_json(a).dump() << std::endl;
       rc = 0;
     }
@@ -219,7 +260,9 @@ int main(int argc, char** argv) {
   for (int i = 2; i + 1 < argc; i += 2) a[argv[i]] = argv[i + 1];
   try {
     const double seconds = a.count("--seconds") ? std::stod(a["--seconds"]) : 10.0;
-    if (std::strcmp(argv[1], "listen") == 0) return listen(seconds, a.at("--out"));
+    if (std::strcmp(argv[1], "listen") == 0) {
+      return listen(seconds, a.at("--out"), split_names(a.count("--cameras") ? a["--cameras"] : ""));
+    }
     if (std::strcmp(argv[1], "command") == 0) {
       return command(static_cast<std::uint8_t>(std::stoi(a.at("--kind"))), a.count("--mode") ? a["--mode"] : "",
                      std::stoull(a.at("--id")), seconds, a.at("--out"));

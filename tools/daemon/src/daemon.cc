@@ -19,6 +19,7 @@
 #include "cairn/core/logging.h"
 #include "cairn/core/object_pool.h"
 #include "cairn/core/packet_pool.h"
+#include "cairn/daemon/camera_stage.h"
 #include "cairn/daemon/dds_outlet.h"
 #include "cairn/daemon/actuator_angle_feed.h"
 #include "cairn/daemon/gpio_edge_stage.h"
@@ -54,13 +55,25 @@ std::optional<std::uint16_t> ouster_data_stream(const SourceOptions& s, const Ra
   return streams.find_by_topic("/" + s.name + "/data");
 }
 
-// Which decoder stage a source gets in this build (none: its bytes are only recorded).
-enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar, kGpioEdges };
+// The `imu` stream of an Ouster source, when it has one.
+std::optional<std::uint16_t> ouster_imu_stream(const SourceOptions& s, const RawStreamTable& streams) {
+  if (s.device != DeviceKind::kOuster) return std::nullopt;
+  return streams.find_by_topic("/" + s.name + "/imu");
+}
 
-DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams) {
+// Which decoder stage a source gets in this build (none: its bytes are only recorded).
+enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar, kGpioEdges, kCamera, kOusterImu };
+
+// `dds`: cameras are decoded only for the outlet's image topics.
+DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams, const DdsOutlet* dds) {
   if (is_velodyne(s.device)) return DecoderKind::kVelodyne;
+  if (s.device == DeviceKind::kV4l2Camera) {
+    return dds != nullptr && dds->camera_index(s.name) ? DecoderKind::kCamera : DecoderKind::kNone;
+  }
   switch (s.device) {
-    case DeviceKind::kOuster: return ouster_data_stream(s, streams) ? DecoderKind::kOuster : DecoderKind::kNone;
+    case DeviceKind::kOuster:
+      if (ouster_data_stream(s, streams)) return DecoderKind::kOuster;
+      return ouster_imu_stream(s, streams) ? DecoderKind::kOusterImu : DecoderKind::kNone;
     case DeviceKind::kXsensMti: return DecoderKind::kXsens;
     case DeviceKind::kCanopenTrackEncoders: return DecoderKind::kCanTracks;
     case DeviceKind::kTiMmwaveRadar: return DecoderKind::kTiRadar;
@@ -130,10 +143,12 @@ struct Pipeline {
   std::vector<std::unique_ptr<StageThread>> decoders;
   std::vector<NamedStage<VelodyneStage>> velodyne_stages;
   std::vector<NamedStage<OusterStage>> ouster_stages;
+  std::vector<NamedStage<OusterStage>> ouster_imu_stages;  // Ouster sources with only an imu stream
   std::vector<NamedStage<XsensStage>> xsens_stages;
   std::vector<NamedStage<CanTrackEncoderStage>> can_stages;
   std::vector<NamedStage<TiMmwaveRadarStage>> radar_stages;
   std::vector<NamedStage<GpioEdgeStage>> gpio_stages;
+  std::vector<NamedStage<CameraStage>> camera_stages;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<ImuSample>>>> imu_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<TrackEncoderSample>>>> track_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<RadarDetections>>>> radar_queues;
@@ -188,14 +203,16 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
   bool any_lidar = false;
   bool any_measurements = false;
   for (const SourceOptions& s : p.profile.sources) {
-    const DecoderKind k = decoder_for(s, *p.streams);
+    const DecoderKind k = decoder_for(s, *p.streams, p.dds.get());
     any_lidar = any_lidar || k == DecoderKind::kVelodyne || k == DecoderKind::kOuster;
     any_measurements = any_measurements || k == DecoderKind::kXsens || k == DecoderKind::kCanTracks ||
-                       k == DecoderKind::kTiRadar;
+                       k == DecoderKind::kTiRadar || k == DecoderKind::kOusterImu ||
+                       (k == DecoderKind::kOuster && ouster_imu_stream(s, *p.streams));
     if (s.device == DeviceKind::kOuster && !s.ouster) {
       for (const UdpStreamOptions& stream : s.udp.streams) {
         if (stream.name == "data") {
-          logger("daemon")->warn("source '{}' has no ouster.metadata_path: its packets are recorded, not decoded", s.name);
+          logger("daemon")->warn("source '{}' has no ouster.metadata_path: its lidar packets are recorded, not decoded",
+                                 s.name);
         }
       }
     }
@@ -205,7 +222,8 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
 
   for (std::size_t i = 0; i < n; ++i) {
     const SourceOptions& s = p.profile.sources[i];
-    const std::uint32_t consumers = (record ? 1 : 0) + (decoder_for(s, *p.streams) != DecoderKind::kNone ? 1 : 0);
+    const bool decoded = decoder_for(s, *p.streams, p.dds.get()) != DecoderKind::kNone;
+    const std::uint32_t consumers = (record ? 1 : 0) + (decoded ? 1 : 0);
     p.pools.push_back(std::make_unique<PacketPool>(s.name, slot_count_for(s, s.queue.depth * consumers),
                                                    slot_capacity_for(s)));
     p.fanouts.push_back(std::make_unique<RawPacketFanout>(*p.pools.back()));
@@ -230,6 +248,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     p.measurements = std::make_unique<StageThread>("measurements", rt.enabled ? rt.stage_priority - 5 : 0);
     auto sink = std::make_unique<MeasurementSink>();
     p.measurement_sink = sink.get();
+    // The IMU samples of every source (Xsens, Ouster) go out on /imu in the source's frame.
+    if (p.dds) {
+      sink->on_imu([outlet = p.dds.get()](const std::string& source, const Stamped<ImuSample>& s) {
+        outlet->publish_imu(s.value, source, s.time);
+      });
+    }
     p.measurements->set_stage(std::move(sink));
   }
 
@@ -250,7 +274,7 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
 
   for (std::size_t i = 0; i < n; ++i) {
     const SourceOptions& s = p.profile.sources[i];
-    const DecoderKind kind = decoder_for(s, *p.streams);
+    const DecoderKind kind = decoder_for(s, *p.streams, p.dds.get());
     if (kind == DecoderKind::kNone) continue;
     const std::string name = "decode." + s.name;
     auto thread = std::make_unique<StageThread>(name, rt.enabled ? rt.stage_priority : 0);
@@ -271,9 +295,26 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
         break;
       }
       case DecoderKind::kOuster: {
+        const std::optional<std::uint16_t> imu_stream = ouster_imu_stream(s, *p.streams);
+        MeasurementQueue<Stamped<ImuSample>>* imu_output = nullptr;
+        if (imu_stream) {
+          p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
+          imu_output = p.imu_queues.back().get();
+          p.measurement_sink->add_imu(s.name, *imu_output);
+        }
         auto stage = std::make_unique<OusterStage>(s, index, *ouster_data_stream(s, *p.streams), q, *p.pools[i],
-                                                   *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources);
+                                                   *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources,
+                                                   imu_stream, imu_output);
         p.ouster_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kOusterImu: {
+        p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
+        p.measurement_sink->add_imu(s.name, *p.imu_queues.back());
+        auto stage = std::make_unique<OusterStage>(s, *ouster_imu_stream(s, *p.streams), q, *p.pools[i],
+                                                   *p.imu_queues.back(), back_pressure, p.stop_sources);
+        p.ouster_imu_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;
       }
@@ -315,6 +356,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
       case DecoderKind::kGpioEdges: {
         auto stage = std::make_unique<GpioEdgeStage>(s, q, *p.pools[i], feed_of(s.name));
         p.gpio_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
+      case DecoderKind::kCamera: {
+        auto stage = std::make_unique<CameraStage>(q, *p.pools[i], *p.dds, *p.dds->camera_index(s.name));
+        p.camera_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;
       }
@@ -418,10 +465,20 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                        {"index_pulses_rejected", s.angle_pulses_rejected},
                        {"encoder_samples", s.angle_encoder_samples},
                        {"encoder_rejected", s.angle_encoder_rejected},
-                       {"period_s", s.actuator_period_s}};
+                       {"period_s", s.actuator_period_s},
+                       {"partial_sweeps_discarded", s.partial_sweeps_discarded}};
     }
     j["lidar"][name] = std::move(l);
   }
+  const auto ouster_imu_json = [&](const OusterImuStageStats& s) {
+    return nlohmann::json{{"packets", s.packets}, {"samples", s.samples}, {"samples_lost", s.samples_lost},
+                          {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
+                          {"acceleration_norm_m_s2", {{"min", s.acceleration_norm_min_m_s2},
+                                                      {"mean", s.acceleration_norm_mean_m_s2},
+                                                      {"max", s.acceleration_norm_max_m_s2}}},
+                          {"angular_rate_max_rad_s", s.angular_rate_max_rad_s},
+                          {"clock", clock_json(s.clock_offset_ns, s.clock_drift_ppm, s.clock_resets, s.clock_outliers)}};
+  };
   for (const auto& [name, stage] : p.ouster_stages) {
     const OusterStageStats s = stage->stats();
     j["lidar"][name] = {{"packets", s.packets}, {"other_packets", s.other_packets}, {"frames", s.frames},
@@ -429,6 +486,12 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                         {"points_kept", s.points_kept}, {"sweeps", s.sweeps}, {"sweeps_dropped", s.sweeps_dropped},
                         {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)},
                         {"clock", clock_json(s.clock_offset_ns, s.clock_drift_ppm, s.clock_resets, s.clock_outliers)}};
+    if (s.has_imu) j["lidar"][name]["imu"] = ouster_imu_json(s.imu);
+  }
+  for (const auto& [name, stage] : p.ouster_imu_stages) {
+    const OusterStageStats s = stage->stats();
+    j["imu"][name] = ouster_imu_json(s.imu);
+    j["imu"][name]["other_packets"] = s.other_packets;
   }
   for (const auto& [name, stage] : p.xsens_stages) {
     const XsensStageStats s = stage->stats();
@@ -466,6 +529,11 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                        {"feed_overflows", s.feed_overflows}, {"decode_errors", s.decode_errors},
                        {"errors_by_reason", reasons_json(s.errors_by_reason)}};
   }
+  for (const auto& [name, stage] : p.camera_stages) {
+    const CameraStageStats s = stage->stats();
+    j["camera"][name] = {{"records", s.records}, {"published", s.published}, {"skipped", s.skipped},
+                         {"errors", s.errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)}};
+  }
   if (p.measurement_sink) {
     for (const MeasurementStreamStats& m : p.measurement_sink->stats()) {
       const bool any = m.samples > 0;
@@ -497,7 +565,7 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
     j["dds"] = {{"sweeps_offered", d.sweeps_offered}, {"sweeps_published", d.sweeps_published},
                 {"maps_published", d.maps_published}, {"status_published", d.status_published},
                 {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
-                {"write_errors", d.write_errors}};
+                {"write_errors", d.write_errors}, {"camera_frames_published", d.camera_frames_published}};
   }
   if (!p.unavailable_sources.empty()) j["unavailable_sources"] = p.unavailable_sources;
   return j;
@@ -519,6 +587,11 @@ void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Durat
                    l["incomplete_frames"].get<std::uint64_t>(), l["points"].get<std::uint64_t>(),
                    l["points_kept"].get<std::uint64_t>(), l["sweeps"].get<std::uint64_t>(),
                    l["decode_errors"].get<std::uint64_t>());
+        if (l.contains("imu")) {
+          fmt::print("  {:<17} {} imu samples from {} packets, {} decode errors\n", name,
+                     l["imu"]["samples"].get<std::uint64_t>(), l["imu"]["packets"].get<std::uint64_t>(),
+                     l["imu"]["decode_errors"].get<std::uint64_t>());
+        }
         continue;
       }
       fmt::print("  {:<17} decoded {} packets ({} position), {} points ({} in range), {} sweeps, {} decode errors, "

@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "builtin_interfaces/msg/Time.h"
@@ -27,6 +28,7 @@
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/PointCloud2.h"
 #include "tf2_msgs/msg/TFMessage.h"
@@ -62,6 +64,7 @@ struct PackedCloud {
 struct ImuSlot {
   ImuSample sample;
   std::string frame_id;
+  std::optional<Time> host_time;  // the measurement's host time when the stage mapped it
 };
 
 // PointField_ array whose names point at the static layout's string literals.
@@ -85,6 +88,17 @@ void set_pose(geometry_msgs_msg_dds__Pose_& out, const Rigid3d& T) {
   out.orientation = {q.x(), q.y(), q.z(), q.w()};
 }
 
+// One camera's topic and the mailbox its camera stage fills.
+struct CameraChannel {
+  std::string source;  // also the frame_id (the tf_static child frame of its mount)
+  std::string topic;   // rt/camera/<source>/compressed
+  std::optional<dds::Topic> dds_topic;
+  std::optional<dds::Writer> writer;
+  LatestValueMailbox<CompressedImageFrame> box;
+  Time next_frame;  // producer-side rate limit (camera stage thread)
+  std::uint64_t seq = 0;
+};
+
 }  // namespace
 
 struct DdsOutlet::Impl {
@@ -99,6 +113,7 @@ struct DdsOutlet::Impl {
   void handle_command(const cairn_msgs_msg_dds__Command_& c);
   void publish_odometry_now(const OdometrySample& s);
   void publish_imu_now(const ImuSlot& s);
+  void publish_camera_now(CameraChannel& c, const CompressedImageFrame& f);
   void count_write(const Result<void>& r, const char* topic);
   void log_line(nlohmann::json&& j);
 
@@ -119,6 +134,7 @@ struct DdsOutlet::Impl {
   LatestValueMailbox<HealthSnapshot> status_box;
   LatestValueMailbox<OdometrySample> odom_box;
   LatestValueMailbox<ImuSlot> imu_box;
+  std::vector<std::unique_ptr<CameraChannel>> cameras;  // mailboxes do not move
   WakeSignal wake;
   StageMetrics metrics{"dds_outlet"};
 
@@ -135,6 +151,20 @@ struct DdsOutlet::Impl {
   std::vector<cairn_msgs_msg_dds__QueueStatus_> status_queues;
   std::vector<cairn_msgs_msg_dds__StageStatus_> status_stages;
   std::uint64_t seq_points = 0, seq_map = 0, seq_status = 0, seq_ack = 0;
+  // Senders retransmit a command until its ack arrives (discovery is asymmetric: the sender may match
+  // cairnd's reader before cairnd matches the sender's writer, so a first write can be lost). A repeat of
+  // a recent (sender, command_id) is answered with the original ack and not executed again.
+  struct AnsweredCommand {
+    std::string sender;
+    std::uint64_t command_id = 0;
+    std::uint8_t kind = 0, result = 0;
+    std::string reason, mode;
+    bool paused = false;
+  };
+  static constexpr std::size_t kAnsweredCommandsKept = 64;
+  std::vector<AnsweredCommand> answered;  // ring, oldest overwritten
+  std::size_t answered_next = 0;
+  void publish_ack(const AnsweredCommand& a, bool repeat);
   std::ofstream log;
   Time started = monotonic_now();
 
@@ -142,7 +172,8 @@ struct DdsOutlet::Impl {
   std::thread thread;
 
   std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
-      odometry_published{0}, imu_published{0}, commands_received{0}, acks_published{0}, write_errors{0};
+      odometry_published{0}, imu_published{0}, commands_received{0}, acks_published{0}, write_errors{0},
+      camera_frames_published{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
@@ -181,6 +212,24 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
     command_reader.emplace(*command_topic, dds::default_profile());
     ack_topic.emplace(participant, "rt/cairn/command_ack", cairn_msgs_msg_dds__CommandAck__desc);
     ack_writer.emplace(*ack_topic, dds::default_profile());
+  }
+  // Created up front when a source can give IMU samples, so a subscriber has matched before the first one.
+  for (const SourceOptions& s : profile.sources) {
+    if ((s.device == DeviceKind::kXsensMti || s.device == DeviceKind::kOuster) && !imu_writer) {
+      imu_topic.emplace(participant, "rt/imu", sensor_msgs_msg_dds__Imu__desc);
+      imu_writer.emplace(*imu_topic, dds::sensor_data_profile());
+    }
+  }
+  if (options.cameras) {
+    for (const SourceOptions& s : profile.sources) {
+      if (s.device != DeviceKind::kV4l2Camera) continue;
+      auto c = std::make_unique<CameraChannel>();
+      c->source = s.name;
+      c->topic = "rt/camera/" + s.name + "/compressed";
+      c->dds_topic.emplace(participant, c->topic, sensor_msgs_msg_dds__CompressedImage__desc);
+      c->writer.emplace(*c->dds_topic, dds::sensor_data_profile());
+      cameras.push_back(std::move(c));
+    }
   }
   if (options.tf_static) {
     tf_static_topic.emplace(participant, "rt/tf_static", tf2_msgs_msg_dds__TFMessage__desc);
@@ -301,9 +350,15 @@ void DdsOutlet::Impl::publish_status(const HealthSnapshot& h) {
 }
 
 void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
+  const std::string sender = c.sender != nullptr ? c.sender : "";
+  for (const AnsweredCommand& a : answered) {
+    if (a.command_id == c.command_id && a.sender == sender) {
+      publish_ack(a, true);
+      return;
+    }
+  }
   commands_received.fetch_add(1, std::memory_order_relaxed);
   const std::string requested_mode = c.mode != nullptr ? c.mode : "";
-  const std::string sender = c.sender != nullptr ? c.sender : "";
   std::uint8_t result = cairn_msgs_msg_dds__CommandAck_Constants_ACCEPTED_;
   std::string reason;
   switch (c.kind) {
@@ -333,20 +388,32 @@ void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
   logger("dds")->info("command {} kind {} from '{}': {}{}", c.command_id, c.kind, sender,
                       result == cairn_msgs_msg_dds__CommandAck_Constants_ACCEPTED_ ? "accepted" : "refused",
                       reason.empty() ? "" : " (" + reason + ")");
+  AnsweredCommand a{sender, c.command_id, c.kind, result, std::move(reason), mode, paused};
+  publish_ack(a, false);
+  if (answered.size() < kAnsweredCommandsKept) {
+    answered.push_back(std::move(a));
+  } else {
+    answered[answered_next] = std::move(a);
+  }
+  answered_next = (answered_next + 1) % kAnsweredCommandsKept;
+}
+
+void DdsOutlet::Impl::publish_ack(const AnsweredCommand& a, bool repeat) {
   cairn_msgs_msg_dds__CommandAck_ ack{};
   ack.header.stamp = ros_time(realtime_now());
   ack.header.frame_id = dds::string_view_of(base_frame);
-  ack.command_id = c.command_id;
-  ack.kind = c.kind;
-  ack.result = result;
-  ack.reason = dds::string_view_of(reason);
-  ack.mode = dds::string_view_of(mode);
-  ack.paused = paused;
+  ack.command_id = a.command_id;
+  ack.kind = a.kind;
+  ack.result = a.result;
+  ack.reason = dds::string_view_of(a.reason);
+  ack.mode = dds::string_view_of(a.mode);
+  ack.paused = a.paused;
   count_write(ack_writer->write(ack), "rt/cairn/command_ack");
   ++seq_ack;
   acks_published.fetch_add(1, std::memory_order_relaxed);
-  log_line({{"topic", "rt/cairn/command_ack"}, {"seq", seq_ack}, {"command_id", c.command_id}, {"kind", c.kind},
-            {"result", result}, {"reason", reason}, {"mode", mode}, {"paused", paused}, {"sender", sender}});
+  log_line({{"topic", "rt/cairn/command_ack"}, {"seq", seq_ack}, {"command_id", a.command_id}, {"kind", a.kind},
+            {"result", a.result}, {"reason", a.reason}, {"mode", a.mode}, {"paused", a.paused},
+            {"sender", a.sender}, {"repeat", repeat}});
 }
 
 void DdsOutlet::Impl::publish_odometry_now(const OdometrySample& s) {
@@ -374,7 +441,7 @@ void DdsOutlet::Impl::publish_imu_now(const ImuSlot& s) {
     imu_writer.emplace(*imu_topic, dds::sensor_data_profile());
   }
   sensor_msgs_msg_dds__Imu_ msg{};
-  msg.header.stamp = ros_time(s.sample.device_time.value_or(s.sample.receive_time));
+  msg.header.stamp = ros_time(s.host_time.value_or(s.sample.device_time.value_or(s.sample.receive_time)));
   msg.header.frame_id = dds::string_view_of(s.frame_id);
   if (s.sample.orientation) {
     const Eigen::Quaterniond& q = *s.sample.orientation;
@@ -389,10 +456,38 @@ void DdsOutlet::Impl::publish_imu_now(const ImuSlot& s) {
   msg.linear_acceleration = {a.x(), a.y(), a.z()};
   count_write(imu_writer->write(msg), "rt/imu");
   imu_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    log_line({{"topic", "rt/imu"}, {"stamp_sec", msg.header.stamp.sec}, {"stamp_nanosec", msg.header.stamp.nanosec},
+              {"frame_id", s.frame_id}, {"angular_velocity", {w.x(), w.y(), w.z()}},
+              {"linear_acceleration", {a.x(), a.y(), a.z()}}});
+  }
+}
+
+void DdsOutlet::Impl::publish_camera_now(CameraChannel& c, const CompressedImageFrame& f) {
+  sensor_msgs_msg_dds__CompressedImage_ msg{};
+  msg.header.stamp = ros_time(f.stamp);
+  msg.header.frame_id = dds::string_view_of(c.source);
+  msg.format = dds::string_view_of(f.format);
+  dds::point_at(msg.data, const_cast<std::uint8_t*>(f.data.data()), f.data.size());
+  count_write(c.writer->write(msg), c.topic.c_str());
+  ++c.seq;
+  camera_frames_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    log_line({{"topic", c.topic}, {"seq", c.seq}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"frame_id", c.source}, {"format", f.format},
+              {"width", f.width}, {"height", f.height}, {"camera_sequence", f.camera_sequence},
+              {"data_bytes", f.data.size()}, {"data_crc32", crc_of(f.data)}});
+  }
 }
 
 bool DdsOutlet::Impl::publish_pending(Time now) {
   bool did = false;
+  for (const std::unique_ptr<CameraChannel>& c : cameras) {
+    if (const CompressedImageFrame* f = c->box.take()) {
+      publish_camera_now(*c, *f);
+      did = true;
+    }
+  }
   if (const PackedCloud* c = sweep_box.take()) {
     metrics.handover_latency.record(monotonic_now() - c->offered);
     const Time t0 = monotonic_now();
@@ -475,6 +570,12 @@ DdsOutlet::DdsOutlet(const RobotProfile& profile, std::filesystem::path log_path
                       impl_->map_writer ? ", rt/map/points" : "", impl_->status_writer ? ", rt/cairn/status" : "",
                       impl_->command_reader ? ", rt/cairn/command(_ack)" : "",
                       impl_->tf_static_writer ? ", rt/tf_static" : "");
+  for (const auto& c : impl_->cameras) {
+    logger("dds")->info("DDS outlet: {} (sensor_msgs/CompressedImage, {})", c->topic,
+                        profile.dds.camera_max_rate_hz > 0.0
+                            ? fmt::format("at most {:.3g} Hz", profile.dds.camera_max_rate_hz)
+                            : std::string("every frame"));
+  }
 }
 
 DdsOutlet::~DdsOutlet() { stop(); }
@@ -542,11 +643,34 @@ void DdsOutlet::publish_odometry(const OdometrySample& sample) {
   impl_->wake.notify();
 }
 
-void DdsOutlet::publish_imu(const ImuSample& sample, const std::string& frame_id) {
+void DdsOutlet::publish_imu(const ImuSample& sample, const std::string& frame_id, std::optional<Time> host_time) {
   ImuSlot& slot = impl_->imu_box.write_slot();
   slot.sample = sample;
   slot.frame_id = frame_id;
+  slot.host_time = host_time;
   impl_->imu_box.publish();
+  impl_->wake.notify();
+}
+
+std::optional<std::size_t> DdsOutlet::camera_index(const std::string& source_name) const {
+  for (std::size_t i = 0; i < impl_->cameras.size(); ++i) {
+    if (impl_->cameras[i]->source == source_name) return i;
+  }
+  return std::nullopt;
+}
+
+CompressedImageFrame* DdsOutlet::camera_frame_slot(std::size_t camera, Time now) {
+  CameraChannel& c = *impl_->cameras[camera];
+  const double rate = impl_->options.camera_max_rate_hz;
+  if (rate > 0.0) {
+    if (now < c.next_frame) return nullptr;
+    c.next_frame = now + Duration::seconds(1.0 / rate);
+  }
+  return &c.box.write_slot();
+}
+
+void DdsOutlet::publish_camera_frame(std::size_t camera) {
+  impl_->cameras[camera]->box.publish();
   impl_->wake.notify();
 }
 
@@ -556,7 +680,8 @@ DdsOutletStats DdsOutlet::stats() const {
   const Impl& m = *impl_;
   return DdsOutletStats{m.sweeps_published.load(), m.sweeps_offered.load(),    m.maps_published.load(),
                         m.status_published.load(), m.odometry_published.load(), m.imu_published.load(),
-                        m.commands_received.load(), m.acks_published.load(),   m.write_errors.load()};
+                        m.commands_received.load(), m.acks_published.load(),   m.write_errors.load(),
+                        m.camera_frames_published.load()};
 }
 
 }  // namespace cairn::daemon

@@ -599,6 +599,8 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     d.status_period_s = map->optional<double>("status_period_s", d.status_period_s, {0.0, 3600.0});
     d.tf_static = map->optional<bool>("tf_static", d.tf_static);
     d.commands = map->optional<bool>("commands", d.commands);
+    d.cameras = map->optional<bool>("cameras", d.cameras);
+    d.camera_max_rate_hz = map->optional<double>("camera_max_rate_hz", d.camera_max_rate_hz, {0.0, 1000.0});
   }
 
   root.finish();

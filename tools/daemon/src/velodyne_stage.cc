@@ -1,5 +1,6 @@
 #include "cairn/daemon/velodyne_stage.h"
 
+#include <cmath>
 #include <numbers>
 #include <optional>
 
@@ -19,6 +20,9 @@ namespace cairn::daemon {
 namespace {
 constexpr std::size_t kDataPacketBytes = 1206;
 constexpr std::size_t kPositionPacketBytes = 512;
+// The sweep still open at the end of the stream is handed over when it covers at least this share of
+// its angle range (a sweep short of its last packets is still a sweep; a sliver is not).
+constexpr double kMinFinalSweepCoverage = 0.95;
 
 drivers::SweepAssemblerOptions sweep_options(const SourceOptions& source) {
   drivers::SweepAssemblerOptions o;
@@ -95,26 +99,53 @@ struct VelodyneStage::Impl {
     clock_outliers.store(c.outliers, std::memory_order_relaxed);
   }
 
+  void take_feed_events() {
+    if (angle_feed == nullptr) return;
+    ActuatorEvent event;
+    while (angle_feed->pop(event)) {
+      if (event.kind == ActuatorEvent::Kind::kIndexPulse) {
+        (void)actuated->angles.add_index_pulse(event.time);  // rejections are counted by the model
+      } else {
+        (void)actuated->angles.add_encoder_sample(event.time, event.angle_rad);
+      }
+    }
+  }
+
   void add_actuated(Time packet_time) {
     Actuated& a = *actuated;
     if (a.mount.angle_source == "constant_speed") {
       if (!a.start) a.start = packet_time;
       const double angle = 2.0 * std::numbers::pi * a.mount.nominal_rate_hz * (packet_time - *a.start).to_seconds();
       (void)a.angles.add_encoder_sample(packet_time, angle);  // a repeated time is rejected and counted
-    } else if (angle_feed != nullptr) {
-      ActuatorEvent event;
-      while (angle_feed->pop(event)) {
-        if (event.kind == ActuatorEvent::Kind::kIndexPulse) {
-          (void)a.angles.add_index_pulse(event.time);  // rejections are counted by the model
-        } else {
-          (void)a.angles.add_encoder_sample(event.time, event.angle_rad);
-        }
-      }
+    } else {
+      take_feed_events();
     }
     a.assembler.add_packet(packet_time, points, a.angles,
                            [this](const PointCloud& cloud, const drivers::ActuatedSweepStats&) {
                              hand_over(cloud, Rigid3d());
                            });
+    publish_actuated_stats();
+  }
+
+  // End of stream: the points still waiting for a later index pulse (up to a turn of them) are placed
+  // with the extrapolated angle, the sweeps they complete are handed over, and the open one too if it
+  // is nearly complete.
+  void finish_actuated() {
+    Actuated& a = *actuated;
+    if (a.mount.angle_source != "constant_speed") take_feed_events();
+    const double span = 2.0 * std::numbers::pi * a.mount.sweep_turns;
+    a.assembler.flush(a.angles, [this, span](const PointCloud& cloud, const drivers::ActuatedSweepStats& stats) {
+      if (stats.partial && std::abs(stats.last_angle_rad - stats.first_angle_rad) < kMinFinalSweepCoverage * span) {
+        partial_sweeps_discarded.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      hand_over(cloud, Rigid3d());
+    });
+    publish_actuated_stats();
+  }
+
+  void publish_actuated_stats() {
+    const Actuated& a = *actuated;
     const drivers::ActuatorAngleStats& st = a.angles.stats();
     points_without_angle.store(a.assembler.dropped_without_angle(), std::memory_order_relaxed);
     pulses_accepted.store(st.pulses_accepted, std::memory_order_relaxed);
@@ -193,6 +224,7 @@ struct VelodyneStage::Impl {
   std::atomic<std::uint64_t> encoder_samples{0};
   std::atomic<std::uint64_t> encoder_rejected{0};
   std::atomic<double> actuator_period_s{0.0};
+  std::atomic<std::uint64_t> partial_sweeps_discarded{0};
 };
 
 VelodyneStage::VelodyneStage(const SourceOptions& source, std::uint32_t source_index, BoundedQueue& input,
@@ -210,6 +242,10 @@ bool VelodyneStage::poll_once(StageMetrics& metrics) {
     impl_->process(slot);
     metrics.errors.fetch_add(impl_->errors.total() - before, std::memory_order_relaxed);
   });
+}
+
+void VelodyneStage::finish() {
+  if (impl_->actuated) impl_->finish_actuated();
 }
 
 LidarStageStats VelodyneStage::stats() const {
@@ -235,6 +271,7 @@ LidarStageStats VelodyneStage::stats() const {
   s.angle_encoder_samples = impl_->encoder_samples.load();
   s.angle_encoder_rejected = impl_->encoder_rejected.load();
   s.actuator_period_s = impl_->actuator_period_s.load();
+  s.partial_sweeps_discarded = impl_->partial_sweeps_discarded.load();
   return s;
 }
 

@@ -17,6 +17,10 @@
 //   /cairn/status       cairn_msgs/Status         RELIABLE depth 10, every DdsOptions::status_period_s
 //   /cairn/command      cairn_msgs/Command        subscribed, RELIABLE depth 10
 //   /cairn/command_ack  cairn_msgs/CommandAck     RELIABLE depth 10, one per command received
+//   /camera/<source>/compressed  sensor_msgs/CompressedImage  BEST_EFFORT depth 5, one per v4l2_camera
+//                       source (DdsOptions::cameras), at most camera_max_rate_hz, frame_id = the source
+//                       name; format "jpeg" (MJPG bytes exactly as recorded) or "png" (YUYV as rgb8).
+//                       The camera stage (camera_stage.h) converts only frames camera_frame_slot() takes.
 //
 // Commands: SET_MODE (manual | explore | return_home | idle | hold) and PAUSE/RESUME are accepted and
 // change the operator state reported in Status; GOTO_WAYPOINT, SET_SEGMENT_PRIORITY and SET_COVERAGE are
@@ -30,6 +34,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <Eigen/Core>
@@ -38,6 +43,7 @@
 #include "cairn/core/time.h"
 #include "cairn/core/transform.h"
 #include "cairn/daemon/cloud_observer.h"
+#include "cairn/daemon/compressed_image.h"
 #include "cairn/daemon/health_monitor.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage_metrics.h"
@@ -63,9 +69,10 @@ struct DdsOutletStats {
   std::uint64_t commands_received = 0;
   std::uint64_t acks_published = 0;
   std::uint64_t write_errors = 0;
+  std::uint64_t camera_frames_published = 0;  // all cameras
 };
 
-class DdsOutlet final : public CloudObserver {
+class DdsOutlet final : public CloudObserver, public CameraImageSink {
  public:
   // Creates the participant, topics and endpoints and publishes rt/tf_static; throws std::runtime_error
   // (start-up). `log_path` empty: no sample log.
@@ -86,7 +93,15 @@ class DdsOutlet final : public CloudObserver {
   // One producer thread each; never block.
   void offer_status(const HealthSnapshot& snapshot);  // supervisor thread
   void publish_odometry(const OdometrySample& sample);
-  void publish_imu(const ImuSample& sample, const std::string& frame_id);
+  // `host_time`: the stage's mapping of the sample to host time; without it the device or receive time.
+  void publish_imu(const ImuSample& sample, const std::string& frame_id, std::optional<Time> host_time = {});
+
+  // The camera index of a v4l2_camera source for the CameraImageSink calls, or nullopt when its
+  // images are not published (dds.cameras false, or not a camera).
+  std::optional<std::size_t> camera_index(const std::string& source_name) const;
+  // CameraImageSink (one camera stage thread per index).
+  CompressedImageFrame* camera_frame_slot(std::size_t camera, Time now) override;
+  void publish_camera_frame(std::size_t camera) override;
 
   StageMetrics& metrics();
   DdsOutletStats stats() const;

@@ -178,6 +178,8 @@ struct DdsOptions {
   double status_period_s = 1.0;      // rt/cairn/status; 0: off
   bool tf_static = true;             // rt/tf_static with the sensor mounts
   bool commands = true;              // subscribe rt/cairn/command, answer on rt/cairn/command_ack
+  bool cameras = true;               // rt/camera/<source>/compressed for every v4l2_camera source
+  double camera_max_rate_hz = 5.0;   // each camera topic at most this often; 0: every frame
 };
 
 struct RobotProfile {

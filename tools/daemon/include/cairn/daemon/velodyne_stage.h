@@ -53,6 +53,7 @@ struct LidarStageStats {
   std::uint64_t angle_encoder_samples = 0;
   std::uint64_t angle_encoder_rejected = 0;
   double actuator_period_s = 0.0;
+  std::uint64_t partial_sweeps_discarded = 0;  // open at the end of the stream and under 95 % of a sweep
 };
 
 enum class VelodyneErrorReason : std::uint8_t { kPositionPacket = 0, kUnexpectedSize, kDataPacket };
@@ -67,6 +68,9 @@ class VelodyneStage : public Stage {
   ~VelodyneStage() override;
 
   bool poll_once(StageMetrics& metrics) override;
+  // End of stream. Actuated mount: the points waiting for the next index pulse are placed (extrapolated
+  // angle) and their sweeps handed over. A static mount's last, partial turn is not handed over.
+  void finish() override;
 
   LidarStageStats stats() const;  // any thread
 
