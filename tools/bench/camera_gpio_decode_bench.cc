@@ -5,6 +5,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <random>
@@ -15,6 +16,7 @@
 #include "cairn/drivers/camera/pixel_format.h"
 #include "cairn/drivers/camera/yuyv_frame.h"
 #include "cairn/drivers/gpio/gpio_edge_record.h"
+#include "cairn/daemon/png_encoder.h"
 
 namespace cairn::drivers {
 namespace {
@@ -93,6 +95,34 @@ void BM_YuyvToRgb(benchmark::State& state) {
   set_frame_rates(state, f.size());
 }
 BENCHMARK(BM_YuyvToRgb);
+
+// What the DDS outlet does to a YUYV frame after conversion: PNG with zlib level 1. Image content decides
+// the cost, so a camera-like one: horizontal and vertical gradients plus a little sensor noise.
+void BM_EncodePngRgb(benchmark::State& state) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(kWidth) * kHeight * 3);
+  std::mt19937 rng(5);
+  for (std::uint32_t y = 0; y < kHeight; ++y) {
+    for (std::uint32_t x = 0; x < kWidth; ++x) {
+      const std::size_t at = (static_cast<std::size_t>(y) * kWidth + x) * 3;
+      const int noise = static_cast<int>(rng() % 7U) - 3;
+      rgb[at + 0] = static_cast<std::uint8_t>(std::clamp(static_cast<int>(x * 255 / kWidth) + noise, 0, 255));
+      rgb[at + 1] = static_cast<std::uint8_t>(std::clamp(static_cast<int>(y * 255 / kHeight) + noise, 0, 255));
+      rgb[at + 2] = static_cast<std::uint8_t>(std::clamp(128 + noise, 0, 255));
+    }
+  }
+  const daemon::PngImage image{kWidth, kHeight, daemon::PngColor::kRgb8, rgb};
+  std::vector<std::uint8_t> scratch, png;
+  for (auto _ : state) {
+    if (!daemon::encode_png(image, 1, scratch, png).ok()) {
+      state.SkipWithError("encode_png failed");
+      return;
+    }
+    benchmark::DoNotOptimize(png.data());
+  }
+  set_frame_rates(state, rgb.size());
+  state.counters["png_bytes"] = static_cast<double>(png.size());
+}
+BENCHMARK(BM_EncodePngRgb);
 
 void BM_DecodeCameraFrameRecord(benchmark::State& state) {
   const std::vector<std::byte> payload = synthetic_mjpeg(60000);
