@@ -57,3 +57,9 @@ loop_closure:
   max_matches_per_submap_pair: 3
   optimize_every_n_nodes: 50
   max_cached_matchers: 16   # ~5 MB of pyramid each
+  # Narrow window (+-1 m, +-10 deg would be) for targets that already hold a closure from the last 100
+  # scan nodes: off. It cut intel's CPU time 5.2 -> 4.0 s but made aces with degraded odometry worse
+  # (ATE 0.19 -> 0.37..0.60 m for 1..2 m windows).
+  connected_linear_search_window_m: 0.0
+  connected_angular_search_window_deg: 0.0
+  connected_lookback_nodes: 100

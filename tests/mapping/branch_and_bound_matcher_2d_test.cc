@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -166,6 +167,34 @@ TEST_F(RoomSubmap, ConcurrentMatchesOnWorkerThreadsAgreeWithSerialOnes) {
     EXPECT_EQ(parallel_scores[i], serial->score);
     EXPECT_TRUE(serial->accepted);
   }
+}
+
+TEST_F(RoomSubmap, ExplicitWindowBoundsTheSearch) {
+  const Rigid2d truth({-1.0, 0.5}, 0.3);
+  const auto points = simulate_scan(walls_, truth, 360);
+  BranchAndBoundMatcher2dOptions options;
+  options.linear_search_window_m = 1.5;
+  options.angular_search_window_deg = 20.0;
+  const BranchAndBoundMatcher2d matcher(grid_, options);
+  const Rigid2d seed(truth.translation() + Eigen::Vector2d(0.8, 0.0), truth.angle_rad());  // 0.8 m off
+  const auto wide = matcher.match(points, seed, 1.0, 5.0);
+  ASSERT_TRUE(wide.ok());
+  EXPECT_TRUE(wide->accepted);
+  EXPECT_LT((wide->T_submap_sensor.translation() - truth.translation()).norm(), 0.05);
+  // A window that does not reach the truth cannot find it: the best leaf stays inside the window.
+  const auto narrow = matcher.match(points, seed, 0.3, 5.0);
+  ASSERT_TRUE(narrow.ok());
+  if (narrow->score < std::numeric_limits<double>::infinity()) {
+    EXPECT_LE((narrow->T_submap_sensor_discrete.translation() - seed.translation()).lpNorm<Eigen::Infinity>(),
+              0.3 + grid_.resolution_m());
+  }
+  EXPECT_GT((narrow->T_submap_sensor_discrete.translation() - truth.translation()).norm(), 0.3);
+  // The default window is the options' one.
+  const auto by_options = matcher.match(points, seed);
+  const auto explicit_options = matcher.match(points, seed, 1.5, 20.0);
+  ASSERT_TRUE(by_options.ok() && explicit_options.ok());
+  EXPECT_EQ(by_options->score, explicit_options->score);
+  EXPECT_FALSE(matcher.match(points, seed, -1.0, 5.0).ok());
 }
 
 TEST_F(RoomSubmap, ReportsAnErrorForAScanWithoutFinitePoints) {

@@ -213,6 +213,24 @@ TEST(Slam2d, MatcherCacheDoesNotChangeTheResult) {
   EXPECT_GT(cached.stats.search_time_s, 0.0);
 }
 
+TEST(Slam2d, ConnectedPairsAreSearchedWithTheNarrowWindow) {
+  Slam2dOptions options = test_options(true);
+  const LoopRun full = run_loop(options);
+  EXPECT_EQ(full.stats.connected_search_jobs, 0U);  // off by default
+  options.loop_closure.connected_linear_search_window_m = 0.5;
+  options.loop_closure.connected_angular_search_window_deg = 5.0;
+  const LoopRun narrow = run_loop(options);
+  EXPECT_GT(narrow.stats.connected_search_jobs, 0U);
+  EXPECT_LE(narrow.stats.connected_search_jobs, narrow.stats.search_jobs);
+  EXPECT_GT(narrow.stats.loop_closures, 0U);
+  EXPECT_LT(narrow.max_error_m, 0.1);
+  options.loop_closure.connected_lookback_nodes = 0;  // only closures from the submap's own first node on
+  const LoopRun short_lookback = run_loop(options);
+  EXPECT_LT(short_lookback.stats.connected_search_jobs, narrow.stats.connected_search_jobs);
+  EXPECT_GT(narrow.stats.local_matching_time_s, 0.0);
+  EXPECT_GT(narrow.stats.local_insertion_time_s, 0.0);
+}
+
 TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {
   ConfigMap ok = ConfigMap::load_string(
       "loop_closure: {max_candidate_submaps: 6, max_matches_per_submap_pair: 2, optimize_every_n_nodes: 50, "
@@ -223,6 +241,16 @@ TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {
   EXPECT_EQ(o.loop_closure.max_matches_per_submap_pair, 2U);
   EXPECT_EQ(o.loop_closure.optimize_every_n_nodes, 50U);
   EXPECT_EQ(o.loop_closure.max_cached_matchers, 8U);
+  ConfigMap connected = ConfigMap::load_string(
+      "loop_closure: {connected_linear_search_window_m: 1.0, connected_angular_search_window_deg: 10.0, "
+      "connected_lookback_nodes: 40}\n",
+      "t.yaml");
+  const Slam2dOptions c = read_slam2d_options(connected);
+  EXPECT_EQ(c.loop_closure.connected_linear_search_window_m, 1.0);
+  EXPECT_EQ(c.loop_closure.connected_angular_search_window_deg, 10.0);
+  EXPECT_EQ(c.loop_closure.connected_lookback_nodes, 40U);
+  ConfigMap negative = ConfigMap::load_string("loop_closure: {connected_linear_search_window_m: -1}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(negative), ConfigError);
   ConfigMap zero_cache = ConfigMap::load_string("loop_closure: {max_cached_matchers: 0}\n", "t.yaml");
   EXPECT_THROW(read_slam2d_options(zero_cache), ConfigError);
 }

@@ -89,6 +89,36 @@ TEST(TsdfGrid2d, InterpolationNeedsAllFourNeighboursKnown) {
   EXPECT_NEAR(grid.interpolate(p)->sdf_m, 0.5, 1e-6);
 }
 
+TEST(TsdfGrid2d, InterpolationAcrossBlockEdgesMatchesInterpolationInsideABlock) {
+  // A linear field over cells that span four blocks: interpolation is exact wherever the four
+  // neighbours lie (one block, two, or four), and a block cursor reads the same cells as find().
+  TsdfGrid2d grid({0.1, 10.0});
+  const auto field = [](const Eigen::Vector2d& p) { return 0.3 * p.x() - 0.2 * p.y() + 0.1; };
+  const int e = TsdfGrid2d::kBlockEdgeCells;
+  for (int y = -e - 2; y < e + 2; ++y) {
+    for (int x = -e - 2; x < e + 2; ++x) grid.cell({x, y}) = {static_cast<float>(field(grid.cell_center({x, y}))), 1.0F};
+  }
+  TsdfGrid2d::BlockCursor cursor;
+  for (int y = -e - 2; y < e + 1; ++y) {
+    for (int x = -e - 2; x < e + 1; ++x) {
+      const Eigen::Vector2d p = grid.cell_center({x, y}) + Eigen::Vector2d(0.037, 0.061);
+      const auto s = grid.interpolate(p);
+      ASSERT_TRUE(s.has_value()) << x << " " << y;
+      EXPECT_NEAR(s->sdf_m, field(p), 1e-5) << x << " " << y;
+      EXPECT_NEAR(s->gradient.x(), 0.3, 1e-4);
+      EXPECT_NEAR(s->gradient.y(), -0.2, 1e-4);
+      EXPECT_EQ(grid.find({x, y}, cursor), grid.find({x, y}));
+    }
+  }
+  TsdfGrid2d::BlockCursor far;
+  EXPECT_EQ(grid.find({10 * e, 10 * e}, far), nullptr);  // block never allocated
+  EXPECT_EQ(grid.find({10 * e + 1, 10 * e}, far), nullptr);
+  TsdfGrid2d::BlockCursor writer;
+  grid.cell({10 * e, 10 * e}, writer).weight = 2.0F;
+  EXPECT_EQ(grid.find({10 * e, 10 * e})->weight, 2.0F);
+  EXPECT_EQ(&grid.cell({10 * e + 1, 10 * e}, writer), grid.find({10 * e + 1, 10 * e}));
+}
+
 TEST(TsdfRangeInserter2d, UpdateWeightFollowsEquation510) {
   const TsdfRangeInserter2dOptions o{.epsilon_m = 0.05, .sigma_per_m2 = 100.0, .free_space_weight = 0.3};
   const double tau = 0.15;

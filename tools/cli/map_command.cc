@@ -165,11 +165,14 @@ int run_map(const MapArguments& a) {
     j["submaps"] = s.submaps;
     j["finished_submaps"] = s.finished_submaps;
     j["search_jobs"] = s.search_jobs;
+    j["connected_search_jobs"] = s.connected_search_jobs;
     j["loop_closures"] = s.loop_closures;
     j["optimizations"] = s.optimizations;
     j["matchers_built"] = s.matchers_built;
     j["search_time_s"] = s.search_time_s;
     j["optimization_time_s"] = s.optimization_time_s;
+    j["local_matching_time_s"] = s.local_matching_time_s;
+    j["local_insertion_time_s"] = s.local_insertion_time_s;
     j["deterministic"] = options.loop_closure.deterministic;
     j["loop_closure"] = options.loop_closure.enabled;
     j["wall_time_s"] = wall_s;
@@ -185,8 +188,11 @@ int run_map(const MapArguments& a) {
              s.scans, s.matched_scans, s.scan_nodes, s.submaps, s.loop_closures, s.search_jobs, s.optimizations, wall_s,
              cpu_seconds(), peak_rss_mb());
   if (!a.quiet) {
-    fmt::print(stderr, "cairn map: search {:.2f} s (summed over workers, {} matchers built), optimisation {:.2f} s\n",
-               s.search_time_s, s.matchers_built, s.optimization_time_s);
+    fmt::print(stderr,
+               "cairn map: search {:.2f} s (summed over workers, {} matchers built, {} narrow searches), optimisation "
+               "{:.2f} s, local matching {:.2f} s, insertion {:.2f} s\n",
+               s.search_time_s, s.matchers_built, s.connected_search_jobs, s.optimization_time_s,
+               s.local_matching_time_s, s.local_insertion_time_s);
   }
   return 0;
 }

@@ -88,15 +88,26 @@ double angular_step_rad(const BranchAndBoundMatcher2dOptions& options, std::span
 
 Result<BranchAndBoundMatch2d> BranchAndBoundMatcher2d::match(std::span<const Eigen::Vector2d> points_in_sensor,
                                                              const Rigid2d& initial_T_submap_sensor) const {
+  return match(points_in_sensor, initial_T_submap_sensor, options_.linear_search_window_m,
+               options_.angular_search_window_deg);
+}
+
+Result<BranchAndBoundMatch2d> BranchAndBoundMatcher2d::match(std::span<const Eigen::Vector2d> points_in_sensor,
+                                                             const Rigid2d& initial_T_submap_sensor,
+                                                             double linear_search_window_m,
+                                                             double angular_search_window_deg) const {
+  if (!(linear_search_window_m >= 0.0) || !(angular_search_window_deg >= 0.0)) {
+    return Error{"branch-and-bound matching: search windows must be >= 0"};
+  }
   const std::vector<Eigen::Vector2d> points = finite_points(points_in_sensor);
   if (points.empty()) return Error{"branch-and-bound matching: no finite points"};
   Window w;
   w.center = initial_T_submap_sensor;
-  const int cells = static_cast<int>(std::ceil(options_.linear_search_window_m / pyramid_.resolution_m()));
+  const int cells = static_cast<int>(std::ceil(linear_search_window_m / pyramid_.resolution_m()));
   w.min_dx = w.min_dy = -cells;
   w.max_dx = w.max_dy = cells;
   w.step_rad = angular_step_rad(options_, points, pyramid_.resolution_m());
-  const int n = static_cast<int>(std::ceil(options_.angular_search_window_deg * kDegToRad / w.step_rad));
+  const int n = static_cast<int>(std::ceil(angular_search_window_deg * kDegToRad / w.step_rad));
   w.min_k = -n;
   w.max_k = n;
   return search(points, w, false);

@@ -1,9 +1,12 @@
 #include "cairn/mapping/slam2d/local_slam_2d.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numbers>
-#include <unordered_set>
+#include <utility>
 
 namespace cairn::mapping {
 namespace {
@@ -34,16 +37,26 @@ std::vector<Eigen::Vector2d> LocalSlam2d::valid_points(const LaserScan2d& scan, 
 
 std::vector<Eigen::Vector2d> LocalSlam2d::voxel_filter(const std::vector<Eigen::Vector2d>& points, double cell_m) {
   if (!(cell_m > 0.0)) return points;
-  std::unordered_set<std::uint64_t> seen;
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(points.size());
-  for (const Eigen::Vector2d& p : points) {
-    const auto ix = static_cast<std::int32_t>(std::floor(p.x() / cell_m));
-    const auto iy = static_cast<std::int32_t>(std::floor(p.y() / cell_m));
+  // The first point of every occupied cell, in input order: sort (cell, index) pairs instead of a hash
+  // set (no allocation per point).
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const auto ix = static_cast<std::int32_t>(std::floor(points[i].x() / cell_m));
+    const auto iy = static_cast<std::int32_t>(std::floor(points[i].y() / cell_m));
     const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) |
                               static_cast<std::uint32_t>(iy);
-    if (seen.insert(key).second) out.push_back(p);
+    keyed[i] = {key, static_cast<std::uint32_t>(i)};
   }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> first;
+  first.reserve(keyed.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) {
+    if (k == 0 || keyed[k].first != keyed[k - 1].first) first.push_back(keyed[k].second);
+  }
+  std::sort(first.begin(), first.end());
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(first.size());
+  for (const std::uint32_t i : first) out.push_back(points[i]);
   return out;
 }
 
@@ -60,13 +73,15 @@ Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<E
   std::vector<Eigen::Vector2d> rotated(points.size());
   for (int a = -angles; a <= angles; ++a) {
     const Rigid2d candidate_rotation(seed.translation(), seed.angle_rad() + a * step);
-    for (std::size_t k = 0; k < points.size(); ++k) rotated[k] = candidate_rotation * points[k];
+    const Eigen::Matrix2d R = candidate_rotation.rotation_matrix();
+    for (std::size_t k = 0; k < points.size(); ++k) rotated[k] = R * points[k] + candidate_rotation.translation();
     for (int ix = -shifts; ix <= shifts; ++ix) {
       for (int iy = -shifts; iy <= shifts; ++iy) {
         const Eigen::Vector2d shift(ix * t_step, iy * t_step);
         double score = 0.0;
+        TsdfGrid2d::BlockCursor cursor;
         for (const Eigen::Vector2d& p : rotated) {
-          const TsdfCell2d* c = grid.find(grid.cell_index(p + shift));
+          const TsdfCell2d* c = grid.find(grid.cell_index(p + shift), cursor);
           score += (c != nullptr && c->weight > 0.0F) ? std::min(std::fabs(static_cast<double>(c->sdf_m)), tau) : tau;
           if (score >= best_score) break;
         }
@@ -108,6 +123,7 @@ Rigid2d LocalSlam2d::register_scan(const Submap2d& submap, const std::vector<Eig
 LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
   LocalScanResult2d out;
   ++scans_;
+  const auto start = std::chrono::steady_clock::now();
   const Rigid2d odom_delta = last_odometry_ ? last_odometry_->inverse() * odometry_pose : Rigid2d::identity();
   const Rigid2d seed = scans_ == 1 ? Rigid2d::identity() : last_T_local_sensor_ * odom_delta;
   last_odometry_ = odometry_pose;
@@ -120,6 +136,8 @@ LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& 
     if (out.matched) ++matched_;
   }
   last_T_local_sensor_ = out.T_local_sensor;
+  const auto matched_at = std::chrono::steady_clock::now();
+  matching_time_s_ += std::chrono::duration<double>(matched_at - start).count();
 
   // Motion filter.
   bool insert = !last_inserted_pose_.has_value();
@@ -151,6 +169,7 @@ LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& 
     submaps_.push_back(std::make_unique<Submap2d>(out.T_local_sensor, options_.submaps));
     active_.push_back(submaps_.size() - 1);
   }
+  insertion_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - matched_at).count();
   return out;
 }
 

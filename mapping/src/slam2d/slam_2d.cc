@@ -209,7 +209,10 @@ struct Slam2d::Impl {
       double distance_m = 0.0;  // from the target's origin to its nearest chosen scan
       std::size_t target = 0;
       std::vector<Candidate> candidates;
+      bool connected = false;   // narrow window (see LoopClosure2dOptions::connected_*)
     };
+    const std::size_t first_node = record.node_scans.empty() ? 0 : record.node_scans.front();
+    const bool narrowing = lc.connected_linear_search_window_m > 0.0 || lc.connected_angular_search_window_deg > 0.0;
     std::vector<TargetJob> jobs;
     for (std::size_t target = 0; target < submap_records.size(); ++target) {
       if (!submap_records[target].finished || target == submap) continue;
@@ -226,7 +229,11 @@ struct Slam2d::Impl {
         job.distance_m = std::min(job.distance_m, d);
         job.candidates.push_back({n, T_global_target.inverse() * T_global_sensor, node_scans[n].points});
       }
-      if (!job.candidates.empty()) jobs.push_back(std::move(job));
+      if (job.candidates.empty()) continue;
+      if (narrowing && target < newest_closure_node.size() && newest_closure_node[target]) {
+        job.connected = *newest_closure_node[target] + lc.connected_lookback_nodes >= first_node;
+      }
+      jobs.push_back(std::move(job));
     }
     if (lc.max_candidate_submaps > 0 && jobs.size() > lc.max_candidate_submaps) {
       std::stable_sort(jobs.begin(), jobs.end(),
@@ -235,8 +242,17 @@ struct Slam2d::Impl {
     }
     for (TargetJob& job : jobs) {
       const Submap2d* target_submap = local.submaps()[job.target].get();
-      pool->submit([this, target = job.target, target_submap, candidates = std::move(job.candidates)] {
-        search(target, *target_submap, candidates);
+      double linear_m = lc.linear_search_window_m;
+      double angular_deg = lc.angular_search_window_deg;
+      if (job.connected) {
+        if (lc.connected_linear_search_window_m > 0.0) linear_m = std::min(linear_m, lc.connected_linear_search_window_m);
+        if (lc.connected_angular_search_window_deg > 0.0) {
+          angular_deg = std::min(angular_deg, lc.connected_angular_search_window_deg);
+        }
+      }
+      pool->submit([this, target = job.target, target_submap, candidates = std::move(job.candidates), linear_m,
+                    angular_deg, connected = job.connected] {
+        search(target, *target_submap, candidates, linear_m, angular_deg, connected);
       });
     }
   }
@@ -275,7 +291,8 @@ struct Slam2d::Impl {
   }
 
   // Runs on a pool thread: reads only finished submaps and node-scan points (both immutable).
-  void search(std::size_t target, const Submap2d& submap, const std::vector<Candidate>& candidates) {
+  void search(std::size_t target, const Submap2d& submap, const std::vector<Candidate>& candidates,
+              double linear_window_m, double angular_window_deg, bool connected) {
     const auto start = std::chrono::steady_clock::now();
     std::vector<Found> found_here;
     std::size_t searched = 0;
@@ -286,7 +303,8 @@ struct Slam2d::Impl {
         if (enough > 0 && found_here.size() >= enough) break;
         ++searched;
         const std::vector<Eigen::Vector2d>& points = *candidate.points;
-        Result<BranchAndBoundMatch2d> m = matcher->match(points, candidate.T_target_sensor_seed);
+        Result<BranchAndBoundMatch2d> m =
+            matcher->match(points, candidate.T_target_sensor_seed, linear_window_m, angular_window_deg);
         if (!m || !m->accepted) continue;
         Rigid2d pose = m->T_submap_sensor;
         if (Result<TsdfScanMatch2d> fine = refiner.match(submap.fine(), points, pose)) pose = fine->T_map_sensor;
@@ -299,6 +317,7 @@ struct Slam2d::Impl {
     found.insert(found.end(), found_here.begin(), found_here.end());
     search_time_s += elapsed_s;
     search_jobs += searched;
+    if (connected) connected_search_jobs += searched;
   }
 
   // Moves searched matches into the graph in a fixed order; returns how many.
@@ -312,6 +331,9 @@ struct Slam2d::Impl {
       return std::tie(a.submap, a.node_scan) < std::tie(b.submap, b.node_scan);
     });
     for (const Found& f : taken) {
+      if (newest_closure_node.size() <= f.submap) newest_closure_node.resize(f.submap + 1);
+      std::optional<std::size_t>& newest = newest_closure_node[f.submap];
+      newest = newest ? std::max(*newest, f.node_scan) : f.node_scan;
       PoseGraphConstraint2d c;
       c.from_node = submap_records[f.submap].graph_node;
       c.to_node = node_scans[f.node_scan].graph_node;
@@ -404,9 +426,12 @@ struct Slam2d::Impl {
   std::vector<SubmapRecord> submap_records;
   Rigid2d T_global_local;
   std::mutex found_mutex;
-  std::vector<Found> found;  // and the two below
+  std::vector<Found> found;  // and the three below
   double search_time_s = 0.0;
   std::size_t search_jobs = 0;
+  std::size_t connected_search_jobs = 0;
+  // Per target submap: the newest scan node with an accepted (collected) closure to it.
+  std::vector<std::optional<std::size_t>> newest_closure_node;
   struct CachedMatcher {
     std::shared_ptr<const BranchAndBoundMatcher2d> matcher;
     std::uint64_t last_use = 0;
@@ -459,7 +484,10 @@ Slam2dStatistics Slam2d::statistics() const {
     const std::lock_guard<std::mutex> lock(impl_->found_mutex);
     s.search_time_s = impl_->search_time_s;
     s.search_jobs = impl_->search_jobs;
+    s.connected_search_jobs = impl_->connected_search_jobs;
   }
+  s.local_matching_time_s = impl_->local.matching_time_s();
+  s.local_insertion_time_s = impl_->local.insertion_time_s();
   s.optimization_time_s = impl_->optimization_time_s;
   return s;
 }

@@ -82,6 +82,12 @@ Slam2dOptions read_slam2d_options(ConfigMap& root) {
         "max_matches_per_submap_pair", static_cast<std::uint32_t>(c.max_matches_per_submap_pair), {0, 100000});
     c.optimize_every_n_nodes = m->optional<std::uint32_t>(
         "optimize_every_n_nodes", static_cast<std::uint32_t>(c.optimize_every_n_nodes), {0, 1000000});
+    c.connected_linear_search_window_m =
+        m->optional<double>("connected_linear_search_window_m", c.connected_linear_search_window_m, {0.0, 100.0});
+    c.connected_angular_search_window_deg =
+        m->optional<double>("connected_angular_search_window_deg", c.connected_angular_search_window_deg, {0.0, 180.0});
+    c.connected_lookback_nodes = m->optional<std::uint32_t>(
+        "connected_lookback_nodes", static_cast<std::uint32_t>(c.connected_lookback_nodes), {0, 1000000});
     c.max_cached_matchers = m->optional<std::uint32_t>(
         "max_cached_matchers", static_cast<std::uint32_t>(c.max_cached_matchers), {1, 100000});
     c.linear_search_window_m = m->optional<double>("linear_search_window_m", c.linear_search_window_m, {0.0, 100.0});

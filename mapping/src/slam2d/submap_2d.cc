@@ -23,8 +23,9 @@ void extend_bounds(const TsdfGrid2d& grid, std::span<const Eigen::Vector2d> poin
                    const Rigid2d& T_submap_sensor, Eigen::AlignedBox2i& bounds) {
   const int margin = static_cast<int>(std::ceil(grid.truncation_distance_m() / grid.resolution_m())) + 1;
   bounds.extend(grid.cell_index(T_submap_sensor.translation()));
+  const Eigen::Matrix2d R = T_submap_sensor.rotation_matrix();
   for (const Eigen::Vector2d& p : points_in_sensor) {
-    const Eigen::Vector2i c = grid.cell_index(T_submap_sensor * p);
+    const Eigen::Vector2i c = grid.cell_index(R * p + T_submap_sensor.translation());
     bounds.extend(Eigen::Vector2i(c.x() - margin, c.y() - margin));
     bounds.extend(Eigen::Vector2i(c.x() + margin, c.y() + margin));
   }

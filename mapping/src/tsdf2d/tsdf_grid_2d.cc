@@ -20,14 +20,6 @@ TsdfGrid2d::TsdfGrid2d(const TsdfGrid2dOptions& options)
   }
 }
 
-Eigen::Vector2i TsdfGrid2d::cell_index(const Eigen::Vector2d& p) const {
-  return {static_cast<int>(std::floor(p.x() / resolution_m_)), static_cast<int>(std::floor(p.y() / resolution_m_))};
-}
-
-Eigen::Vector2d TsdfGrid2d::cell_center(const Eigen::Vector2i& index) const {
-  return {(index.x() + 0.5) * resolution_m_, (index.y() + 0.5) * resolution_m_};
-}
-
 std::uint64_t TsdfGrid2d::block_key(const Eigen::Vector2i& block) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(block.x())) << 32U) |
          static_cast<std::uint64_t>(static_cast<std::uint32_t>(block.y()));
@@ -51,6 +43,34 @@ TsdfCell2d& TsdfGrid2d::cell(const Eigen::Vector2i& index) {
   return slot->cells[ly * kBlockEdgeCells + lx];
 }
 
+const TsdfCell2d* TsdfGrid2d::find(const Eigen::Vector2i& index, BlockCursor& cursor) const {
+  const Eigen::Vector2i block(floor_div(index.x(), kBlockEdgeCells), floor_div(index.y(), kBlockEdgeCells));
+  if (!cursor.looked_up || block != cursor.block) {
+    const auto it = blocks_.find(block_key(block));
+    cursor.block = block;
+    cursor.cells = it == blocks_.end() ? nullptr : it->second->cells;
+    cursor.looked_up = true;
+  }
+  if (cursor.cells == nullptr) return nullptr;
+  const int lx = index.x() - block.x() * kBlockEdgeCells;
+  const int ly = index.y() - block.y() * kBlockEdgeCells;
+  return &cursor.cells[ly * kBlockEdgeCells + lx];
+}
+
+TsdfCell2d& TsdfGrid2d::cell(const Eigen::Vector2i& index, BlockCursor& cursor) {
+  const Eigen::Vector2i block(floor_div(index.x(), kBlockEdgeCells), floor_div(index.y(), kBlockEdgeCells));
+  if (cursor.cells == nullptr || block != cursor.block) {
+    std::unique_ptr<Block>& slot = blocks_[block_key(block)];
+    if (!slot) slot = std::make_unique<Block>();
+    cursor.block = block;
+    cursor.cells = slot->cells;
+    cursor.looked_up = true;
+  }
+  const int lx = index.x() - block.x() * kBlockEdgeCells;
+  const int ly = index.y() - block.y() * kBlockEdgeCells;
+  return cursor.cells[ly * kBlockEdgeCells + lx];
+}
+
 std::optional<TsdfSample2d> TsdfGrid2d::interpolate(const Eigen::Vector2d& p) const {
   // Continuous index relative to cell centres.
   const double qx = p.x() / resolution_m_ - 0.5;
@@ -61,11 +81,27 @@ std::optional<TsdfSample2d> TsdfGrid2d::interpolate(const Eigen::Vector2d& p) co
   const double fx = qx - fx0;
   const double fy = qy - fy0;
   double v[2][2];
-  for (int dy = 0; dy < 2; ++dy) {
-    for (int dx = 0; dx < 2; ++dx) {
-      const TsdfCell2d* c = find(base + Eigen::Vector2i(dx, dy));
-      if (c == nullptr || !(c->weight > 0.0F)) return std::nullopt;
-      v[dy][dx] = c->sdf_m;
+  const Eigen::Vector2i block(floor_div(base.x(), kBlockEdgeCells), floor_div(base.y(), kBlockEdgeCells));
+  const int lx = base.x() - block.x() * kBlockEdgeCells;
+  const int ly = base.y() - block.y() * kBlockEdgeCells;
+  if (lx + 1 < kBlockEdgeCells && ly + 1 < kBlockEdgeCells) {
+    // All four cells in one block (15 of 16 rows and columns): one hash look-up instead of four.
+    const auto it = blocks_.find(block_key(block));
+    if (it == blocks_.end()) return std::nullopt;
+    const TsdfCell2d* row = &it->second->cells[ly * kBlockEdgeCells + lx];
+    for (int dy = 0; dy < 2; ++dy, row += kBlockEdgeCells) {
+      for (int dx = 0; dx < 2; ++dx) {
+        if (!(row[dx].weight > 0.0F)) return std::nullopt;
+        v[dy][dx] = row[dx].sdf_m;
+      }
+    }
+  } else {
+    for (int dy = 0; dy < 2; ++dy) {
+      for (int dx = 0; dx < 2; ++dx) {
+        const TsdfCell2d* c = find(base + Eigen::Vector2i(dx, dy));
+        if (c == nullptr || !(c->weight > 0.0F)) return std::nullopt;
+        v[dy][dx] = c->sdf_m;
+      }
     }
   }
   TsdfSample2d s;

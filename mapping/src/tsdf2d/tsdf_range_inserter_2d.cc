@@ -34,7 +34,8 @@ void TsdfRangeInserter2d::insert(const LaserScan2d& scan, const Rigid2d& T_map_s
 void TsdfRangeInserter2d::insert_points(std::span<const Eigen::Vector2d> points_in_sensor, const Rigid2d& T_map_sensor,
                                         TsdfGrid2d& grid) const {
   const Eigen::Vector2d origin = T_map_sensor.translation();
-  for (const Eigen::Vector2d& p : points_in_sensor) insert_ray(origin, T_map_sensor * p, grid);
+  const Eigen::Matrix2d R = T_map_sensor.rotation_matrix();  // once, not per point
+  for (const Eigen::Vector2d& p : points_in_sensor) insert_ray(origin, R * p + origin, grid);
 }
 
 void TsdfRangeInserter2d::insert_ray(const Eigen::Vector2d& origin, const Eigen::Vector2d& end, TsdfGrid2d& grid) const {
@@ -67,6 +68,7 @@ void TsdfRangeInserter2d::insert_ray(const Eigen::Vector2d& origin, const Eigen:
     }
   }
   const float max_weight = static_cast<float>(options_.max_weight);
+  TsdfGrid2d::BlockCursor cursor;
   for (;;) {
     // eq. 5.7 with the cell centre projected on the ray; positive in front of the surface.
     const double d = range - (grid.cell_center(cell) - origin).dot(dir);
@@ -74,7 +76,7 @@ void TsdfRangeInserter2d::insert_ray(const Eigen::Vector2d& origin, const Eigen:
       const double phi = std::clamp(d, -tau, tau);                       // eq. 5.6
       const double w = tsdf_update_weight(d, tau, options_);             // eq. 5.10
       if (w > 0.0) {
-        TsdfCell2d& c = grid.cell(cell);
+        TsdfCell2d& c = grid.cell(cell, cursor);
         const double total = static_cast<double>(c.weight) + w;
         c.sdf_m = static_cast<float>((static_cast<double>(c.weight) * c.sdf_m + w * phi) / total);  // eq. 5.8
         c.weight = std::min(static_cast<float>(total), max_weight);                                 // eq. 5.9

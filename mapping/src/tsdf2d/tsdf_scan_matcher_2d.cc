@@ -70,12 +70,12 @@ Result<TsdfScanMatch2d> TsdfScanMatcher2d::match(const TsdfGrid2d& grid, std::sp
                     initial_T_map_sensor.angle_rad()};
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  // One loss shared by every residual (stateless; not one heap object per point).
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::HuberLoss huber(options_.huber_scale_m > 0.0 ? options_.huber_scale_m : 1.0);
+  ceres::LossFunction* loss = options_.huber_scale_m > 0.0 ? &huber : nullptr;
   ceres::Problem problem(problem_options);
-  for (const Eigen::Vector2d& p : points) {
-    ceres::LossFunction* loss = options_.huber_scale_m > 0.0 ? new ceres::HuberLoss(options_.huber_scale_m) : nullptr;
-    problem.AddResidualBlock(new TsdfPointResidual(grid, p), loss, pose);
-  }
+  for (const Eigen::Vector2d& p : points) problem.AddResidualBlock(new TsdfPointResidual(grid, p), loss, pose);
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
   solver_options.max_num_iterations = options_.max_iterations;

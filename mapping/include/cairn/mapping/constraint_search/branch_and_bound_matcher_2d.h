@@ -75,6 +75,10 @@ class BranchAndBoundMatcher2d {
   // Error if no finite point is given.
   Result<BranchAndBoundMatch2d> match(std::span<const Eigen::Vector2d> points_in_sensor,
                                       const Rigid2d& initial_T_submap_sensor) const;
+  // Same with an explicit window (half-widths; a caller that trusts its seed more searches less).
+  Result<BranchAndBoundMatch2d> match(std::span<const Eigen::Vector2d> points_in_sensor,
+                                      const Rigid2d& initial_T_submap_sensor, double linear_search_window_m,
+                                      double angular_search_window_deg) const;
   // Relocalisation: sensor positions over the whole known extent of the submap, all rotations.
   Result<BranchAndBoundMatch2d> match_full_submap(std::span<const Eigen::Vector2d> points_in_sensor) const;
   // match()'s window with every leaf scored and no pruning: the reference for tests and benchmarks.

@@ -75,6 +75,9 @@ class LocalSlam2d {
   const std::vector<std::unique_ptr<Submap2d>>& submaps() const { return submaps_; }
   std::size_t scans() const { return scans_; }
   std::size_t matched_scans() const { return matched_; }
+  // Wall time summed over add_scan(): filtering + matching, and TSDF insertion.
+  double matching_time_s() const { return matching_time_s_; }
+  double insertion_time_s() const { return insertion_time_s_; }
 
   // The valid beams of a scan within the range limits, and their voxel-filtered subset.
   static std::vector<Eigen::Vector2d> valid_points(const LaserScan2d& scan, float min_range_m, float max_range_m);
@@ -97,6 +100,8 @@ class LocalSlam2d {
   Time last_inserted_stamp_;
   std::size_t scans_ = 0;
   std::size_t matched_ = 0;
+  double matching_time_s_ = 0.0;
+  double insertion_time_s_ = 0.0;
 };
 
 }  // namespace cairn::mapping

@@ -37,11 +37,14 @@ struct Slam2dStatistics {
   std::size_t submaps = 0;
   std::size_t finished_submaps = 0;
   std::size_t search_jobs = 0;           // scan-vs-submap searches run
+  std::size_t connected_search_jobs = 0; // of them with the narrow window of a connected pair
   std::size_t loop_closures = 0;         // accepted loop-closure constraints
   std::size_t optimizations = 0;
   std::size_t matchers_built = 0;        // branch-and-bound pyramids built (cache misses)
   double search_time_s = 0.0;            // wall time of the search jobs, summed over the jobs
   double optimization_time_s = 0.0;      // wall time of the pose-graph solves
+  double local_matching_time_s = 0.0;    // local SLAM: point filtering and scan-to-submap matching
+  double local_insertion_time_s = 0.0;   // local SLAM: TSDF insertion into the active submaps
 };
 
 // A submap with its current global pose, for map export.

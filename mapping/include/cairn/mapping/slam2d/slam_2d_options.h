@@ -35,6 +35,12 @@ struct LoopClosure2dOptions {
   // Solve points: the first finished submap after this many new scan nodes since the last one (0 =
   // every finished submap); closures found meanwhile wait for it. finish() always optimises last.
   std::size_t optimize_every_n_nodes = 0;
+  // Narrow window for connected pairs: a target submap that already holds an accepted closure from a
+  // scan node at most connected_lookback_nodes older than the finished submap's first node is
+  // searched with these half-widths instead (its seed is already good); 0 = the full window.
+  double connected_linear_search_window_m = 0.0;
+  double connected_angular_search_window_deg = 0.0;
+  std::size_t connected_lookback_nodes = 100;
   // Branch-and-bound matchers (their pyramids) kept for reuse across finished submaps (LRU).
   std::size_t max_cached_matchers = 32;
   // Branch and bound (see constraint_search/branch_and_bound_matcher_2d.h):

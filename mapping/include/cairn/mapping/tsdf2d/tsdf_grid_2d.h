@@ -7,8 +7,10 @@
 // Cell (i, j) covers [i r, (i+1) r) x [j r, (j+1) r) in the map frame, its value lives at its centre.
 // Not thread-safe: one writer, or readers only.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <unordered_map>
@@ -43,14 +45,31 @@ class TsdfGrid2d {
   double resolution_m() const { return resolution_m_; }
   double truncation_distance_m() const { return truncation_distance_m_; }
 
-  Eigen::Vector2i cell_index(const Eigen::Vector2d& point_in_map) const;
-  Eigen::Vector2d cell_center(const Eigen::Vector2i& index) const;
+  // Inline: called per cell of every ray and per point of every match.
+  Eigen::Vector2i cell_index(const Eigen::Vector2d& point_in_map) const {
+    return {static_cast<int>(std::floor(point_in_map.x() / resolution_m_)),
+            static_cast<int>(std::floor(point_in_map.y() / resolution_m_))};
+  }
+  Eigen::Vector2d cell_center(const Eigen::Vector2i& index) const {
+    return {(index.x() + 0.5) * resolution_m_, (index.y() + 0.5) * resolution_m_};
+  }
 
   // Null if the cell was never allocated (its block does not exist); an allocated cell may still be
   // unknown (weight 0).
   const TsdfCell2d* find(const Eigen::Vector2i& index) const;
   // Allocates the block if needed.
   TsdfCell2d& cell(const Eigen::Vector2i& index);
+
+  // The last block a run of accesses touched, so consecutive accesses inside one block (a ray walk, one
+  // scan's points) cost one hash look-up. Owned by the caller (keeps the grid's readers thread-safe);
+  // valid while no block is removed (blocks are never removed).
+  struct BlockCursor {
+    Eigen::Vector2i block{std::numeric_limits<int>::min(), std::numeric_limits<int>::min()};
+    TsdfCell2d* cells = nullptr;  // null: the block does not exist (find) / not yet looked up
+    bool looked_up = false;
+  };
+  const TsdfCell2d* find(const Eigen::Vector2i& index, BlockCursor& cursor) const;
+  TsdfCell2d& cell(const Eigen::Vector2i& index, BlockCursor& cursor);
 
   // Bilinear interpolation between the four cell centres around the point (the 2D form of the
   // thesis' trilinear interpolation, eq. 5.12); nullopt unless all four cells are known.
