@@ -7,7 +7,7 @@ sources:
   - name: os0
     device: ouster
     udp:
-      receive_buffer_bytes: 16777216   # 24896-byte packets at 640/s, ~16 MB/s
+      receive_buffer_bytes: 16777216   # 24832-byte packets (RNG19, 128 px × 16 columns) at 640/s, ~16 MB/s
       streams:
         - {name: data, port: 7502}
     expected_rate_hz: 640          # 1024 columns x 10 Hz / 16 columns per packet

@@ -2,17 +2,21 @@
 // records) plus the ground-truth base pose (TUM).
 //   cairn-sim tools/sim/scenarios/NAME.yaml [--seed N] [--duration S] (--record OUT.mcap | --live)
 //             --ground-truth GT.tum [--world-mesh WORLD.obj] [--profile PROFILE.yaml]
+//             [--ouster-metadata OUT.json]
+//   cairn-sim --print-ouster-metadata MODE   (the OS0-128 metadata JSON the config/ouster files hold)
 
 #include <chrono>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <iostream>
 #include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cairn/sim/ouster_simulator.h"
 #include "cairn/sim/scenario.h"
 #include "cairn/sim/simulation.h"
 
@@ -27,8 +31,9 @@ int main(int argc, char** argv) {
   double ground_truth_rate_hz = 200.0;
   std::filesystem::path world_mesh;
   std::optional<std::filesystem::path> profile;
+  std::filesystem::path ouster_metadata_out;
+  std::string print_ouster_metadata;
   app.add_option("scenario", scenario_file, "Scenario YAML (tools/sim/scenarios/NAME.yaml)")
-      ->required()
       ->check(CLI::ExistingFile);
   app.add_option("--seed", seed, "Random seed; the same seed gives bit-identical output")->capture_default_str();
   app.add_option("--duration", duration_s, "Simulated seconds (default: the scenario's duration_s)")
@@ -36,13 +41,30 @@ int main(int argc, char** argv) {
   auto* rec = app.add_option("--record", record, "Write the raw recording (MCAP) here, faster than real time");
   auto* liv = app.add_flag("--live", live, "Send to cairnd live over loopback UDP and a pty at real time");
   rec->excludes(liv);
-  app.add_option("--ground-truth", ground_truth, "Write the base_link ground truth (TUM) here")->required();
+  app.add_option("--ground-truth", ground_truth, "Write the base_link ground truth (TUM) here");
+  app.add_option("--ouster-metadata", ouster_metadata_out,
+                 "Write the simulated Ouster's metadata JSON here (default: next to the recording, OUT.ouster.json)");
+  app.add_option("--print-ouster-metadata", print_ouster_metadata,
+                 "Print the simulated OS0-128 metadata JSON for a mode (1024x10, 2048x10) and exit");
   app.add_option("--ground-truth-rate", ground_truth_rate_hz, "Ground-truth rate, Hz")
       ->check(CLI::Range(100.0, 1000.0))
       ->capture_default_str();
   app.add_option("--world-mesh", world_mesh, "Also write the world as an OBJ mesh (for map accuracy)");
   app.add_option("--profile", profile, "Robot profile overriding the scenario's")->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
+  if (!print_ouster_metadata.empty()) {
+    try {
+      std::cout << cairn::sim::os0_128_metadata_json(print_ouster_metadata);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "cairn-sim: {}\n", e.what());
+      return 2;
+    }
+    return 0;
+  }
+  if (scenario_file.empty() || ground_truth.empty()) {
+    fmt::print(stderr, "cairn-sim: give a scenario and --ground-truth GT.tum\n");
+    return 2;
+  }
   if (record.empty() && !live) {
     fmt::print(stderr, "cairn-sim: give --record OUT.mcap or --live\n");
     return 2;
@@ -63,6 +85,16 @@ int main(int argc, char** argv) {
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     sim.trajectory().write_tum(ground_truth, ground_truth_rate_hz, sim.start_time().to_seconds());
     if (!world_mesh.empty()) scenario.world->write_obj(world_mesh);
+    if (!sim.ouster_metadata_path().empty()) {
+      // The decoder needs the metadata to read the recording: keep a copy next to it.
+      if (ouster_metadata_out.empty()) {
+        ouster_metadata_out = std::filesystem::path(record).replace_extension(".ouster.json");
+      }
+      std::filesystem::copy_file(sim.ouster_metadata_path(), ouster_metadata_out,
+                                 std::filesystem::copy_options::overwrite_existing);
+      fmt::print("cairn-sim: Ouster metadata {} -> {}\n", sim.ouster_metadata_path().string(),
+                 ouster_metadata_out.string());
+    }
     fmt::print("cairn-sim: {} ({} triangles) for {:.2f} s with seed {} -> {} ({} messages, {:.1f} MB), "
                "ground truth {} ({:.1f} m driven); {:.2f} s wall, {:.1f}x real time\n",
                scenario.name, scenario.world->triangle_count(), sim.duration_s(), seed, record.string(),

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "cairn/core/config_reader.h"
+#include "cairn/sim/ouster_simulator.h"
 
 namespace cairn::sim {
 namespace {
@@ -184,17 +185,45 @@ RobotOptions read_robot(ConfigMap m) {
   return r;
 }
 
+void read_vlp16(ConfigMap& v, Scenario& s) {
+  Vlp16Options& o = s.vlp16;
+  o.enabled = true;
+  o.source = v.optional<std::string>("source", o.source);
+  o.rpm = v.optional<double>("rpm", o.rpm, {300.0, 1200.0});
+  o.range_noise_m = v.optional<double>("range_noise_m", o.range_noise_m, {0.0, 1.0});
+  o.start_azimuth_deg = v.optional<double>("start_azimuth_deg", 0.0, {0.0, 360.0});
+  o.max_range_m = v.optional<double>("max_range_m", o.max_range_m, {1.0, 130.0});
+  o.fog_backscatter = v.optional<double>("fog_backscatter", o.fog_backscatter, {0.0, 1.0});
+  o.actuator_phase_deg = v.optional<double>("actuator_phase_deg", 0.0, {0.0, 360.0});
+}
+
+void read_ouster(ConfigMap& v, Scenario& s) {
+  OusterOptions& o = s.ouster;
+  o.enabled = true;
+  o.source = v.optional<std::string>("source", o.source);
+  o.mode = v.optional<std::string>("mode", o.mode);
+  if (ouster_mode_columns(o.mode) == 0) {
+    v.fail_at("mode", "unsupported Ouster mode '" + o.mode + "'", "1024x10 or 2048x10");
+  }
+  o.range_noise_m = v.optional<double>("range_noise_m", o.range_noise_m, {0.0, 1.0});
+  o.max_range_m = v.optional<double>("max_range_m", o.max_range_m, {1.0, 500.0});
+  o.fog_backscatter = v.optional<double>("fog_backscatter", o.fog_backscatter, {0.0, 1.0});
+  o.imu_source = v.optional<std::string>("imu_source", "");
+}
+
 void read_sensors(ConfigMap m, Scenario& s) {
-  if (auto v = m.optional_map("vlp16")) {
-    Vlp16Options& o = s.vlp16;
-    o.enabled = true;
-    o.source = v->optional<std::string>("source", o.source);
-    o.rpm = v->optional<double>("rpm", o.rpm, {300.0, 1200.0});
-    o.range_noise_m = v->optional<double>("range_noise_m", o.range_noise_m, {0.0, 1.0});
-    o.start_azimuth_deg = v->optional<double>("start_azimuth_deg", 0.0, {0.0, 360.0});
-    o.max_range_m = v->optional<double>("max_range_m", o.max_range_m, {1.0, 130.0});
-    o.fog_backscatter = v->optional<double>("fog_backscatter", o.fog_backscatter, {0.0, 1.0});
-    o.actuator_phase_deg = v->optional<double>("actuator_phase_deg", 0.0, {0.0, 360.0});
+  // The lidar: `vlp16: {...}` (the original key), or `lidar: {type: vlp16 | ouster_os0_128, ...}`.
+  if (m.has("vlp16") && m.has("lidar")) m.fail_at("lidar", "both 'vlp16' and 'lidar' given", "one lidar");
+  if (auto v = m.optional_map("vlp16")) read_vlp16(*v, s);
+  if (auto v = m.optional_map("lidar")) {
+    const auto type = v->required<std::string>("type");
+    if (type == "vlp16") {
+      read_vlp16(*v, s);
+    } else if (type == "ouster_os0_128") {
+      read_ouster(*v, s);
+    } else {
+      v->fail_at("type", "unknown lidar type '" + type + "'", "vlp16 or ouster_os0_128");
+    }
   }
   if (auto v = m.optional_map("imu")) {
     ImuOptions& o = s.imu;

@@ -3,7 +3,9 @@
 #include <stdexcept>
 
 #include "cairn/daemon/raw_recording_writer.h"
+#include "cairn/drivers/ouster/ouster_metadata.h"
 #include "cairn/sim/mount_model.h"
+#include "cairn/sim/ouster_simulator.h"
 #include "cairn/sim/radar_simulator.h"
 #include "cairn/sim/track_encoder_simulator.h"
 #include "cairn/sim/vlp16_simulator.h"
@@ -28,6 +30,30 @@ Simulation::Simulation(const Scenario& scenario, const SimulationOptions& option
     devices_.push_back(std::make_unique<Vlp16Simulator>(scenario.vlp16, world, *trajectory_,
                                                         MountModel(src, scenario.vlp16.actuator_phase_deg), s, start_,
                                                         duration_s_, options.seed));
+  }
+  if (scenario.ouster.enabled) {
+    const auto& src = source(scenario.ouster.source, daemon::DeviceKind::kOuster);
+    if (!src.ouster) {
+      throw std::runtime_error("scenario '" + scenario_.name + "': ouster source '" + src.name + "' of profile '" +
+                               profile_.name + "' has no ouster.metadata_path (the simulator casts its beams)");
+    }
+    // The decoder's metadata file is the simulator's geometry, so both agree by construction.
+    ouster_metadata_path_ = src.ouster->metadata_path;
+    const drivers::OusterMetadata metadata = drivers::load_ouster_metadata(ouster_metadata_path_);
+    try {
+      check_ouster_metadata(metadata, scenario.ouster.mode);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(ouster_metadata_path_.string() + ": " + e.what());
+    }
+    devices_.push_back(std::make_unique<OusterSimulator>(scenario.ouster, metadata, world, *trajectory_,
+                                                         MountModel(src), stream_of(src.name, "data"), start_,
+                                                         duration_s_, options.seed));
+    if (!scenario.ouster.imu_source.empty()) {
+      const auto& imu = source(scenario.ouster.imu_source, daemon::DeviceKind::kOuster);
+      devices_.push_back(std::make_unique<OusterImuSimulator>(metadata, *trajectory_, MountModel(imu),
+                                                              stream_of(imu.name, "imu"), start_, duration_s_,
+                                                              options.seed));
+    }
   }
   if (scenario.imu.enabled) {
     const auto& src = source(scenario.imu.source, daemon::DeviceKind::kXsensMti);

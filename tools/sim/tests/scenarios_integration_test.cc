@@ -50,14 +50,21 @@ TEST(Scenarios, EveryScenarioRunsOneSecondAndRecordsTheExpectedChannels) {
       return true;
     });
     EXPECT_TRUE(r.complete) << r.error;
-    EXPECT_EQ(counts["/vlp16/data"], 754U);
-    EXPECT_EQ(counts["/vlp16/position"], 1U);
+    if (scenario.ouster.enabled) {
+      EXPECT_EQ(counts["/" + scenario.ouster.source + "/data"], 640U);  // 1024x10, 16 columns per packet
+      if (!scenario.ouster.imu_source.empty()) {
+        EXPECT_EQ(counts["/" + scenario.ouster.imu_source + "/imu"], 100U);
+      }
+    } else {
+      EXPECT_EQ(counts["/vlp16/data"], 754U);
+      EXPECT_EQ(counts["/vlp16/position"], 1U);
+    }
     EXPECT_EQ(counts["/imu/data"], 400U);
     EXPECT_EQ(counts["/tracks/data"], 100U * 3U + 10U * 2U);  // SYNC + 2 TPDOs per 10 ms, heartbeats
     EXPECT_EQ(counts["/radar/data"], 10U);
     std::filesystem::remove(out);
   }
-  EXPECT_EQ(count, 8U);
+  EXPECT_EQ(count, 9U);
 }
 
 TEST(Scenarios, SameSeedGivesIdenticalRecordingsAndAnotherSeedDiffers) {

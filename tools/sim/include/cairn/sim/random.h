@@ -50,5 +50,6 @@ inline constexpr std::uint64_t kStreamImu = 3;
 inline constexpr std::uint64_t kStreamTracks = 4;
 inline constexpr std::uint64_t kStreamRadar = 5;
 inline constexpr std::uint64_t kStreamOuster = 6;
+inline constexpr std::uint64_t kStreamOusterImu = 7;
 
 }  // namespace cairn::sim

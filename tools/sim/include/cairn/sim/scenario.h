@@ -56,6 +56,17 @@ struct Vlp16Options {
   double actuator_phase_deg = 0.0;
 };
 
+// `sensors.lidar: {type: ouster_os0_128, mode: 1024x10, ...}`: the Ouster OS0-128 simulator.
+struct OusterOptions {
+  bool enabled = false;
+  std::string source = "os0";     // profile source name (an ouster source with ouster.metadata_path)
+  std::string mode = "1024x10";   // 1024x10 or 2048x10; must match the metadata file
+  double range_noise_m = 0.01;    // 1 sigma
+  double max_range_m = 50.0;
+  double fog_backscatter = 0.6;
+  std::string imu_source;         // when set: LEGACY IMU packets on this ouster source's `imu` stream
+};
+
 struct ImuOptions {
   bool enabled = false;
   std::string source = "imu";
@@ -101,6 +112,7 @@ struct Scenario {
   std::shared_ptr<World> world;   // committed
   RobotOptions robot;
   Vlp16Options vlp16;
+  OusterOptions ouster;
   ImuOptions imu;
   TracksOptions tracks;
   RadarOptions radar;

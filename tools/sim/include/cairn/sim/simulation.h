@@ -46,6 +46,9 @@ class Simulation {
   Time start_time() const { return start_; }
   double duration_s() const { return duration_s_; }
   std::vector<std::string> device_names() const;
+  // The metadata JSON of the simulated Ouster (the profile source's ouster.metadata_path); empty when
+  // the scenario has no Ouster.
+  const std::filesystem::path& ouster_metadata_path() const { return ouster_metadata_path_; }
 
   // Runs every device to the end (once per Simulation object).
   RunStats run(const EmitFn& emit);
@@ -63,6 +66,7 @@ class Simulation {
   std::vector<std::unique_ptr<DeviceSimulator>> devices_;
   Time start_;
   double duration_s_ = 0.0;
+  std::filesystem::path ouster_metadata_path_;
   bool ran_ = false;
 };
 
