@@ -1,13 +1,21 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <string>
+#include <utility>
 #include <numbers>
 #include <vector>
 
 #include "cairn/mapping/evaluation/odometry_degradation.h"
 #include "cairn/mapping/slam2d/slam_2d.h"
 #include "cairn/mapping/slam2d/slam_2d_options.h"
+#include "cairn/mapping/slam2d/slam_2d_state_file.h"
+#include "cairn/mapping/tsdf2d/tsdf_grid_2d.h"
 
 namespace cairn::mapping {
 namespace {
@@ -255,6 +263,21 @@ TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {
   EXPECT_THROW(read_slam2d_options(zero_cache), ConfigError);
 }
 
+TEST(Slam2dOptions, ReadsTheLocalizationKeys) {
+  ConfigMap ok = ConfigMap::load_string(
+      "localization: {max_mean_abs_tsdf_m: 0.07, relocalization_max_mean_abs_tsdf_m: 0.2, candidate_submaps: 5}\n",
+      "t.yaml");
+  const Slam2dOptions o = read_slam2d_options(ok);
+  EXPECT_EQ(o.localization.max_mean_abs_tsdf_m, 0.07);
+  EXPECT_EQ(o.localization.relocalization_max_mean_abs_tsdf_m, 0.2);
+  EXPECT_EQ(o.localization.candidate_submaps, 5U);
+  EXPECT_EQ(o.mode, Slam2dMode::kMapping);  // the caller chooses the mode
+  ConfigMap zero = ConfigMap::load_string("localization: {candidate_submaps: 0}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(zero), ConfigError);
+  ConfigMap mode = ConfigMap::load_string("localization: {mode: localization}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(mode), ConfigError);
+}
+
 TEST(Slam2dOptions, ReadsTheYamlStrictly) {
   ConfigMap ok = ConfigMap::load_string("submaps: {insertions_per_submap: 12}\nloop_closure: {threads: 3}\n", "t.yaml");
   const Slam2dOptions o = read_slam2d_options(ok);
@@ -264,6 +287,264 @@ TEST(Slam2dOptions, ReadsTheYamlStrictly) {
   EXPECT_THROW(read_slam2d_options(typo), ConfigError);
   ConfigMap range = ConfigMap::load_string("range: {min_m: 5.0, max_m: 2.0}\n", "t.yaml");
   EXPECT_THROW(read_slam2d_options(range), ConfigError);
+}
+
+
+// --- Saving, loading and localisation -------------------------------------------------------------
+
+std::filesystem::path temp_file(const std::string& suffix) {
+  const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return std::filesystem::path(::testing::TempDir()) /
+         (std::string("cairn_") + info->test_suite_name() + "_" + info->name() + "_" + suffix);
+}
+
+std::vector<Rigid2d> degraded_loop_odometry(const std::vector<Rigid2d>& truth) {
+  OdometryDegradationOptions bad;
+  bad.scale_error = 0.03;
+  bad.heading_bias_deg_per_m = 1.0;
+  return degrade_odometry(truth, bad);
+}
+
+bool same_blocks(const std::vector<TsdfBlockState2d>& a, const std::vector<TsdfBlockState2d>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].index != b[i].index) return false;
+    if (std::memcmp(a[i].cells.data(), b[i].cells.data(), sizeof(TsdfCell2d) * a[i].cells.size()) != 0) return false;
+  }
+  return true;
+}
+
+bool same_pose(const Rigid2d& a, const Rigid2d& b) {
+  return a.translation() == b.translation() && a.angle_rad() == b.angle_rad();
+}
+
+// Node poses, submap cells (both grids) and constraints equal bit for bit.
+void expect_same_state(const Slam2dState& a, const Slam2dState& b) {
+  ASSERT_EQ(a.graph_nodes.size(), b.graph_nodes.size());
+  for (std::size_t i = 0; i < a.graph_nodes.size(); ++i) {
+    EXPECT_EQ(a.graph_nodes[i].x_y_theta, b.graph_nodes[i].x_y_theta) << i;
+    EXPECT_EQ(a.graph_nodes[i].kind, b.graph_nodes[i].kind) << i;
+    EXPECT_EQ(a.graph_nodes[i].fixed, b.graph_nodes[i].fixed) << i;
+  }
+  ASSERT_EQ(a.submaps.size(), b.submaps.size());
+  for (std::size_t i = 0; i < a.submaps.size(); ++i) {
+    EXPECT_TRUE(same_pose(a.submaps[i].T_local_submap, b.submaps[i].T_local_submap)) << i;
+    EXPECT_EQ(a.submaps[i].insertions, b.submaps[i].insertions) << i;
+    EXPECT_TRUE(same_blocks(a.submaps[i].fine_blocks, b.submaps[i].fine_blocks)) << i;
+    EXPECT_TRUE(same_blocks(a.submaps[i].coarse_blocks, b.submaps[i].coarse_blocks)) << i;
+    EXPECT_EQ(a.submaps[i].fine_bounds.min(), b.submaps[i].fine_bounds.min()) << i;
+    EXPECT_EQ(a.submaps[i].coarse_bounds.max(), b.submaps[i].coarse_bounds.max()) << i;
+  }
+  ASSERT_EQ(a.constraints.size(), b.constraints.size());
+  for (std::size_t i = 0; i < a.constraints.size(); ++i) {
+    EXPECT_EQ(a.constraints[i].from_node, b.constraints[i].from_node) << i;
+    EXPECT_EQ(a.constraints[i].to_node, b.constraints[i].to_node) << i;
+    EXPECT_EQ(a.constraints[i].kind, b.constraints[i].kind) << i;
+    EXPECT_TRUE(same_pose(a.constraints[i].T_from_to, b.constraints[i].T_from_to)) << i;
+    EXPECT_EQ(a.constraints[i].information, b.constraints[i].information) << i;
+  }
+  ASSERT_EQ(a.scans.size(), b.scans.size());
+  for (std::size_t i = 0; i < a.scans.size(); ++i) EXPECT_EQ(a.scans[i].stamp, b.scans[i].stamp) << i;
+  ASSERT_EQ(a.node_scans.size(), b.node_scans.size());
+  for (std::size_t i = 0; i < a.node_scans.size(); ++i) EXPECT_EQ(a.node_scans[i].points, b.node_scans[i].points) << i;
+  EXPECT_TRUE(same_pose(a.T_global_local, b.T_global_local));
+  EXPECT_EQ(a.loop_closures, b.loop_closures);
+}
+
+TEST(Slam2dStateFile, RoundTripIsBitExactAndMappingContinuesIdentically) {
+  const std::vector<Segment> world = room();
+  const std::vector<Rigid2d> truth = loop_path();
+  const std::vector<Rigid2d> odometry = degraded_loop_odometry(truth);
+  const Slam2dOptions options = test_options(true);
+  const std::size_t split = truth.size() * 3 / 4;  // after the first loop closures, before the last ones
+  const auto scan_at = [&](std::size_t i) { return simulate(world, truth[i], 0.1 * static_cast<double>(i)); };
+
+  Slam2d reference(options);  // never saved
+  Slam2d original(options);
+  for (std::size_t i = 0; i < split; ++i) {
+    reference.add_scan(scan_at(i), odometry[i]);
+    original.add_scan(scan_at(i), odometry[i]);
+  }
+  const std::filesystem::path path = temp_file("state.cslam2d");
+  ASSERT_TRUE(original.save(path).ok());
+  EXPECT_FALSE(std::filesystem::exists(path.string() + ".tmp"));
+  const Slam2dState saved = original.export_state();
+  ASSERT_GT(saved.loop_closures, 0U);
+  ASSERT_GE(saved.submaps.size(), 3U);
+
+  Result<std::unique_ptr<Slam2d>> loaded = Slam2d::load(path, options);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  Slam2d& restored = **loaded;
+  expect_same_state(saved, restored.export_state());
+  EXPECT_EQ(restored.trajectory_stamps(), original.trajectory_stamps());
+  EXPECT_EQ(restored.statistics().submaps, original.statistics().submaps);
+
+  // Deterministic mode: continuing the restored run equals continuing the original and a run that
+  // was never saved, bit for bit.
+  for (std::size_t i = split; i < truth.size(); ++i) {
+    reference.add_scan(scan_at(i), odometry[i]);
+    original.add_scan(scan_at(i), odometry[i]);
+    restored.add_scan(scan_at(i), odometry[i]);
+  }
+  reference.finish();
+  original.finish();
+  restored.finish();
+  const std::vector<Rigid2d> expected = reference.trajectory();
+  const std::vector<Rigid2d> from_original = original.trajectory();
+  const std::vector<Rigid2d> from_restored = restored.trajectory();
+  ASSERT_EQ(from_restored.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_TRUE(same_pose(from_original[i], expected[i])) << i;
+    EXPECT_TRUE(same_pose(from_restored[i], expected[i])) << i;
+  }
+  EXPECT_GT(restored.statistics().loop_closures, saved.loop_closures);
+  EXPECT_LT(max_position_error(from_restored, truth), 0.1);
+  expect_same_state(original.export_state(), restored.export_state());
+  std::filesystem::remove(path);
+}
+
+std::vector<char> read_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const std::filesystem::path& path, const std::vector<char>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// The error of loading `bytes` (empty if it loaded).
+std::string load_error(const std::filesystem::path& path, const std::vector<char>& bytes, const Slam2dOptions& options) {
+  write_bytes(path, bytes);
+  Result<std::unique_ptr<Slam2d>> loaded = Slam2d::load(path, options);
+  return loaded.ok() ? std::string() : loaded.error().message;
+}
+
+TEST(Slam2dStateFile, RejectsTruncatedCorruptedWrongVersionAndMismatchedFiles) {
+  const std::vector<Segment> world = room();
+  const std::vector<Rigid2d> truth = loop_path();
+  const Slam2dOptions options = test_options(false);
+  Slam2d slam(options);
+  for (std::size_t i = 0; i < 30; ++i) slam.add_scan(simulate(world, truth[i], 0.1 * static_cast<double>(i)), truth[i]);
+  const std::filesystem::path good = temp_file("good.cslam2d");
+  ASSERT_TRUE(slam.save(good).ok());
+  const std::vector<char> bytes = read_bytes(good);
+  ASSERT_GT(bytes.size(), 1000U);
+  EXPECT_EQ(std::string(bytes.data(), 8), "CAIRNS2D");
+  const std::filesystem::path bad = temp_file("bad.cslam2d");
+  const std::string name = bad.string();
+
+  for (const std::size_t keep : {std::size_t{0}, std::size_t{5}, std::size_t{13}, bytes.size() / 2, bytes.size() - 1}) {
+    const std::string e = load_error(bad, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<long>(keep)), options);
+    EXPECT_NE(e.find(name), std::string::npos) << keep << ": " << e;
+    EXPECT_TRUE(e.find("truncated") != std::string::npos || e.find("bad magic") != std::string::npos) << keep << ": " << e;
+    EXPECT_NE(e.find("offset"), std::string::npos) << keep << ": " << e;
+  }
+  std::vector<char> corrupted = bytes;
+  corrupted[bytes.size() / 2] = static_cast<char>(corrupted[bytes.size() / 2] ^ 0x10);
+  std::string e = load_error(bad, corrupted, options);
+  EXPECT_NE(e.find("CRC"), std::string::npos) << e;
+  EXPECT_NE(e.find(name), std::string::npos) << e;
+
+  std::vector<char> version = bytes;
+  version[8] = 2;  // format version (u32 little-endian at offset 8)
+  e = load_error(bad, version, options);
+  EXPECT_NE(e.find("format version 2"), std::string::npos) << e;
+
+  std::vector<char> magic = bytes;
+  magic[0] = 'X';
+  EXPECT_NE(load_error(bad, magic, options).find("bad magic"), std::string::npos);
+
+  Slam2dOptions other_geometry = options;
+  other_geometry.local.submaps.fine_resolution_m = 0.04;
+  e = load_error(bad, bytes, other_geometry);
+  EXPECT_NE(e.find("map geometry"), std::string::npos) << e;
+  EXPECT_TRUE(load_error(bad, bytes, options).empty());
+
+  // A well-formed file (valid CRC) whose indices do not fit together.
+  Slam2dState inconsistent = slam.export_state();
+  ASSERT_FALSE(inconsistent.constraints.empty());
+  inconsistent.constraints.front().to_node = inconsistent.graph_nodes.size() + 7;
+  ASSERT_TRUE(save_slam2d_state(inconsistent, bad).ok());
+  Result<std::unique_ptr<Slam2d>> loaded = Slam2d::load(bad, options);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.error().message.find("constraint: node index out of range"), std::string::npos)
+      << loaded.error().message;
+
+  EXPECT_NE(load_error(temp_file("missing_dir") / "x", {}, options).find("cannot open"), std::string::npos);
+  std::filesystem::remove(good);
+  std::filesystem::remove(bad);
+}
+
+// Worst position (m) and heading (rad) error from index `first` on.
+std::pair<double, double> max_errors_after(const std::vector<Rigid2d>& estimate, const std::vector<Rigid2d>& truth_in_map,
+                                           std::size_t first) {
+  std::pair<double, double> worst{0.0, 0.0};
+  for (std::size_t i = first; i < truth_in_map.size(); ++i) {
+    worst.first = std::max(worst.first, (estimate[i].translation() - truth_in_map[i].translation()).norm());
+    worst.second = std::max(worst.second, std::fabs(std::remainder(estimate[i].angle_rad() - truth_in_map[i].angle_rad(),
+                                                                   2.0 * std::numbers::pi)));
+  }
+  return worst;
+}
+
+TEST(Slam2dLocalization, ConvergesFromAWrongInitialPoseAndLeavesTheMapUnchanged) {
+  const std::vector<Segment> world = room();
+  const std::vector<Rigid2d> truth = loop_path();
+  const std::vector<Rigid2d> odometry = degraded_loop_odometry(truth);
+  Slam2dOptions options = test_options(true);
+  Slam2d mapper(options);
+  for (std::size_t i = 0; i < truth.size(); ++i) mapper.add_scan(simulate(world, truth[i], 0.1 * static_cast<double>(i)), odometry[i]);
+  mapper.finish();
+  const std::filesystem::path path = temp_file("map.cslam2d");
+  ASSERT_TRUE(mapper.save(path).ok());
+  const Slam2dState saved = mapper.export_state();
+  // The map frame is the first mapped scan's pose; the truth expressed in it:
+  const Rigid2d T_map_world = mapper.trajectory().front() * truth.front().inverse();
+
+  options.mode = Slam2dMode::kLocalization;
+  Result<std::unique_ptr<Slam2d>> loaded = Slam2d::load(path, options);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  Slam2d& localizer = **loaded;
+  // Second run of the same world: starts 0.5 m and 5 deg off, odometry from another degradation.
+  OdometryDegradationOptions other;
+  other.scale_error = -0.04;
+  other.heading_bias_deg_per_m = -1.5;
+  const std::vector<Rigid2d> second_odometry = degrade_odometry(truth, other);
+  const Rigid2d offset({0.5, 0.0}, 5.0 * std::numbers::pi / 180.0);
+  localizer.set_initial_pose(T_map_world * truth.front() * offset);
+  std::vector<Rigid2d> truth_in_map;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    EXPECT_EQ(localizer.add_scan(simulate(world, truth[i], 100.0 + 0.1 * static_cast<double>(i)), second_odometry[i]), i);
+    truth_in_map.push_back(T_map_world * truth[i]);
+  }
+  localizer.finish();
+  const std::vector<Rigid2d> estimate = localizer.trajectory();
+  ASSERT_EQ(estimate.size(), truth.size());
+  EXPECT_GT((estimate.front().translation() - (T_map_world * truth.front() * offset).translation()).norm(), 0.3)
+      << "the first scan should have moved off the wrong guess";
+  const auto [position_error_m, heading_error_rad] = max_errors_after(estimate, truth_in_map, 3);
+  EXPECT_LT(position_error_m, 0.05);  // measured 0.021
+  EXPECT_LT(heading_error_rad, 1.0 * std::numbers::pi / 180.0);
+  const Slam2dStatistics stats = localizer.statistics();
+  EXPECT_EQ(stats.scans, truth.size());
+  EXPECT_GE(stats.matched_scans, truth.size() * 95 / 100);
+  EXPECT_GE(stats.relocalizations, 1U);
+  EXPECT_EQ(localizer.trajectory_stamps().front(), Time::from_seconds(100.0));
+  // The map is frozen.
+  EXPECT_EQ(stats.submaps, saved.submap_records.size());
+  expect_same_state(saved, localizer.export_state());
+
+  // Without a guess: global relocalisation over the whole extent of every loaded submap.
+  Result<std::unique_ptr<Slam2d>> global = Slam2d::load(path, options);
+  ASSERT_TRUE(global.ok());
+  for (std::size_t i = 0; i < 10; ++i) (*global)->add_scan(simulate(world, truth[i], 0.1 * static_cast<double>(i)), second_odometry[i]);
+  const auto [global_position_error_m, global_heading_error_rad] = max_errors_after(
+      (*global)->trajectory(), std::vector<Rigid2d>(truth_in_map.begin(), truth_in_map.begin() + 10), 0);
+  EXPECT_LT(global_position_error_m, 0.05);
+  EXPECT_LT(global_heading_error_rad, 1.0 * std::numbers::pi / 180.0);
+  EXPECT_GE((*global)->statistics().relocalizations, 1U);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

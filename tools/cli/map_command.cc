@@ -1,6 +1,9 @@
 // cairn map: offline 2D SLAM of a CARMEN log (FLASER/ROBOTLASER1 + ODOM), writes the trajectory as TUM
 // (one line per input scan, input order) and optionally the map image and a run summary. MCAP raw
-// recordings go to the 3D mode (map_3d.h).
+// recordings go to the 3D mode (map_3d.h). --save-state writes the whole SLAM state after the run
+// (slam_2d_state_file.h); --load-state continues mapping from a saved state with the log's scans
+// stamped after the last loaded one (the trajectory then holds the loaded scans first), or with --localize tracks the log in the loaded map without
+// changing it (the trajectory holds the localised poses of this log's scans only).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -9,7 +12,9 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -37,6 +42,11 @@ struct MapArguments {
   std::optional<unsigned> threads;    // overrides loop_closure.threads
   bool no_loop_closure = false;
   bool quiet = false;
+  std::filesystem::path save_state;   // write the SLAM state here after the run
+  std::filesystem::path load_state;   // start from this saved state
+  bool localize = false;              // with load_state: localisation against the frozen map
+  std::vector<double> initial_pose;   // localisation: x_m y_m theta_deg of the first scan in the map
+  std::optional<std::size_t> max_scans;  // only the first N scans of the log
   Map3dArguments three_d;             // flags of the MCAP (3D) mode
 };
 
@@ -95,6 +105,7 @@ int run_map(const MapArguments& a) {
   if (a.lockstep) options.loop_closure.deterministic = *a.lockstep;
   if (a.threads) options.loop_closure.threads = *a.threads;
   if (a.no_loop_closure) options.loop_closure.enabled = false;
+  if (a.localize) options.mode = mapping::Slam2dMode::kLocalization;
 
   drivers::CarmenLogReaderOptions reader;
   if (laser->lidar) {
@@ -116,10 +127,35 @@ int run_map(const MapArguments& a) {
                log->scans.size(), log->odometry.size(), slam_path.string());
   }
 
-  mapping::Slam2d slam(options);
-  const std::size_t n = log->scans.size();
+  std::unique_ptr<mapping::Slam2d> loaded;
+  if (!a.load_state.empty()) {
+    Result<std::unique_ptr<mapping::Slam2d>> state = mapping::Slam2d::load(a.load_state, options);
+    if (!state) {
+      fmt::print(stderr, "cairn map: {}\n", state.error().message);
+      return 1;
+    }
+    loaded = std::move(*state);
+    if (!a.quiet) {
+      const mapping::Slam2dStatistics s = loaded->statistics();
+      fmt::print(stderr, "cairn map: loaded {} ({} submaps, {} scan nodes, {} loop closures){}\n", a.load_state.string(),
+                 s.submaps, s.scan_nodes, s.loop_closures, a.localize ? "; localising" : "; continuing mapping");
+    }
+  } else {
+    loaded = std::make_unique<mapping::Slam2d>(options);
+  }
+  mapping::Slam2d& slam = *loaded;
+  if (a.initial_pose.size() == 3) {
+    slam.set_initial_pose(Rigid2d({a.initial_pose[0], a.initial_pose[1]}, a.initial_pose[2] * std::numbers::pi / 180.0));
+  }
+  const std::size_t n = a.max_scans ? std::min(*a.max_scans, log->scans.size()) : log->scans.size();
+  // Continuing a loaded map: the log's scans after the last loaded one (by stamp).
+  std::size_t first = 0;
+  if (!a.load_state.empty() && !a.localize) {
+    const std::vector<Time> loaded_stamps = slam.trajectory_stamps();
+    while (!loaded_stamps.empty() && first < n && log->scans[first].scan.stamp <= loaded_stamps.back()) ++first;
+  }
   std::size_t next_progress = n / 10;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = first; i < n; ++i) {
     // Odometry by file order: the last genuine ODOM line before the scan (the reader has already put
     // the ODOM line repeating the reference pose aside).
     const std::size_t before = log->odometry_before_scan[i];
@@ -136,13 +172,20 @@ int run_map(const MapArguments& a) {
   slam.finish();
 
   const std::vector<Rigid2d> poses = slam.trajectory();
+  const std::vector<Time> stamps = slam.trajectory_stamps();
   mapping::Trajectory2d trajectory;
   trajectory.reserve(poses.size());
-  for (std::size_t i = 0; i < n; ++i) trajectory.push_back({log->scans[i].scan.stamp, poses[i]});
+  for (std::size_t i = 0; i < poses.size(); ++i) trajectory.push_back({stamps[i], poses[i]});
   if (Result<void> w = mapping::write_tum_trajectory_file(a.trajectory.string(), mapping::to_trajectory_3d(trajectory));
       !w) {
     fmt::print(stderr, "cairn map: {}\n", w.error().message);
     return 1;
+  }
+  if (!a.save_state.empty()) {
+    if (Result<void> w = slam.save(a.save_state); !w) {
+      fmt::print(stderr, "cairn map: {}\n", w.error().message);
+      return 1;
+    }
   }
   const mapping::Slam2dStatistics s = slam.statistics();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -175,6 +218,8 @@ int run_map(const MapArguments& a) {
     j["local_insertion_time_s"] = s.local_insertion_time_s;
     j["deterministic"] = options.loop_closure.deterministic;
     j["loop_closure"] = options.loop_closure.enabled;
+    j["localization"] = a.localize;
+    j["relocalizations"] = s.relocalizations;
     j["wall_time_s"] = wall_s;
     j["cpu_time_s"] = cpu_seconds();
     j["peak_rss_mb"] = peak_rss_mb();
@@ -182,6 +227,11 @@ int run_map(const MapArguments& a) {
                 {"resolution_m", image.resolution_m}, {"origin_m", {image.origin_x_m, image.origin_y_m}},
                 {"occupied_pixels", image.occupied}, {"free_pixels", image.free}};
     std::ofstream(a.map_dir / "summary.json") << j.dump(2) << "\n";
+  }
+  if (a.localize) {
+    fmt::print("localised {} of {} scans against {} loaded submaps ({} relocalisations); wall {:.2f} s, CPU {:.2f} s\n",
+               s.matched_scans, s.scans, s.submaps, s.relocalizations, wall_s, cpu_seconds());
+    return 0;
   }
   fmt::print("mapped {} scans ({} matched, {} nodes): {} submaps, {} loop closures from {} searches, {} optimisations; "
              "wall {:.2f} s, CPU {:.2f} s, peak RSS {:.1f} MB\n",
@@ -224,6 +274,22 @@ void add_map_command(CLI::App& app, Action& run) {
       ->check(CLI::Range(1U, 256U));
   cmd->add_flag("--no-loop-closure", a->no_loop_closure, "Local SLAM only (odometry + scan-to-submap matching)");
   cmd->add_flag("--quiet", a->quiet, "No progress lines");
+  cmd->add_option("--save-state", a->save_state,
+                  "2D: write the whole SLAM state (trajectory, submaps, pose graph) to this file after the run");
+  auto* load = cmd->add_option("--load-state", a->load_state,
+                               "2D: start from a state saved with --save-state; continues mapping with the scans stamped after the "
+                               "last saved one, unless --localize")
+                   ->check(CLI::ExistingFile);
+  auto* localize = cmd->add_flag("--localize", a->localize,
+                "2D: localise the log in the loaded map (frozen: no submaps added); trajectory = localised poses")
+      ->needs(load);
+  cmd->add_option("--initial-pose", a->initial_pose,
+                  "2D --localize: guess of the first scan's pose in the map, X_M Y_M THETA_DEG (default: global "
+                  "search over every loaded submap)")
+      ->expected(3)
+      ->needs(localize);
+  cmd->add_option("--max-scans", a->max_scans, "2D: process only the first N scans of the log")
+      ->check(CLI::PositiveNumber);
   add_map_3d_options(*cmd, a->three_d);
   cmd->footer("The SLAM never reads the FLASER pose fields nor the ODOM line written right after each scan in the\n"
               "Radish corrected logs (both hold the reference solution). Odometry is associated to scans by file\n"

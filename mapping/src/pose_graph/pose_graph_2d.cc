@@ -127,6 +127,16 @@ void PoseGraph2d::set_pose(std::size_t node, const Rigid2d& T_world_node) {
 
 PoseGraphNodeKind2d PoseGraph2d::kind(std::size_t node) const { return node_at(node).kind; }
 
+Eigen::Vector3d PoseGraph2d::raw_pose(std::size_t node) const {
+  const Node& n = node_at(node);
+  return {n.pose[0], n.pose[1], n.pose[2]};
+}
+
+void PoseGraph2d::set_raw_pose(std::size_t node, const Eigen::Vector3d& x_y_theta) {
+  node_at(node);
+  for (int k = 0; k < 3; ++k) nodes_[node].pose[k] = x_y_theta[k];
+}
+
 Result<PoseGraphSolveSummary2d> PoseGraph2d::optimize() {
   const auto start = std::chrono::steady_clock::now();
   PoseGraphSolveSummary2d out;

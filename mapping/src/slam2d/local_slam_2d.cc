@@ -173,4 +173,27 @@ LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& 
   return out;
 }
 
+LocalSlam2dState LocalSlam2d::export_state() const {
+  LocalSlam2dState s;
+  s.active_submaps = active_;
+  s.last_odometry = last_odometry_;
+  s.last_T_local_sensor = last_T_local_sensor_;
+  s.last_inserted_pose = last_inserted_pose_;
+  s.last_inserted_stamp = last_inserted_stamp_;
+  s.scans = scans_;
+  s.matched_scans = matched_;
+  return s;
+}
+
+void LocalSlam2d::restore(const LocalSlam2dState& state, std::vector<std::unique_ptr<Submap2d>> submaps) {
+  submaps_ = std::move(submaps);
+  active_ = state.active_submaps;
+  last_odometry_ = state.last_odometry;
+  last_T_local_sensor_ = state.last_T_local_sensor;
+  last_inserted_pose_ = state.last_inserted_pose;
+  last_inserted_stamp_ = state.last_inserted_stamp;
+  scans_ = state.scans;
+  matched_ = state.matched_scans;
+}
+
 }  // namespace cairn::mapping

@@ -9,7 +9,10 @@
 #include <mutex>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <tuple>
+#include <utility>
 
 #include "cairn/mapping/constraint_search/branch_and_bound_matcher_2d.h"
 #include "cairn/mapping/constraint_search/constraint_search_pool.h"
@@ -57,6 +60,7 @@ CellBox2d to_cell_box(const Eigen::AlignedBox2i& box) {
 
 struct Slam2d::Impl {
   struct ScanRecord {
+    Time stamp;
     Rigid2d T_local_sensor;
     Rigid2d odometry;
     std::optional<std::size_t> node_scan;  // index into node_scans
@@ -100,6 +104,8 @@ struct Slam2d::Impl {
     bnb.depth = o.loop_closure.depth;
     bnb.max_mean_abs_tsdf_m = o.loop_closure.max_mean_abs_tsdf_m;
     bnb.min_overlap_fraction = o.loop_closure.min_overlap_fraction;
+    // Localisation runs no loop-closure search: its matchers use the relocalisation threshold.
+    if (o.mode == Slam2dMode::kLocalization) bnb.max_mean_abs_tsdf_m = o.localization.relocalization_max_mean_abs_tsdf_m;
     bnb.refine = true;
     refiner_options = o.local.fine_matcher;
   }
@@ -108,10 +114,112 @@ struct Slam2d::Impl {
     if (pool) pool->shutdown();
   }
 
+  // --- Localisation mode ---------------------------------------------------------------------------
+
+  // Loaded submaps nearest to `position` (all of them when nullopt), at most `limit` (0 = all).
+  std::vector<std::size_t> nearest_loaded_submaps(const std::optional<Eigen::Vector2d>& position, std::size_t limit) const {
+    std::vector<std::pair<double, std::size_t>> by_distance;
+    for (std::size_t s = 0; s < submap_records.size(); ++s) {
+      if (local.submaps()[s]->coarse_cell_bounds().isEmpty()) continue;
+      const double d = position ? (graph.pose(submap_records[s].graph_node).translation() - *position).norm() : 0.0;
+      by_distance.emplace_back(d, s);
+    }
+    std::stable_sort(by_distance.begin(), by_distance.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    if (limit > 0 && by_distance.size() > limit) by_distance.resize(limit);
+    std::vector<std::size_t> out;
+    for (const auto& [d, s] : by_distance) out.push_back(s);
+    return out;
+  }
+
+  // Continuous coarse + fine match against the candidates; the best pose if its fine-grid score passes.
+  std::optional<Rigid2d> track(const std::vector<Eigen::Vector2d>& points, const Rigid2d& predicted,
+                               const std::vector<std::size_t>& candidates) const {
+    const TsdfScanMatcher2d coarse(options.local.coarse_matcher);
+    const TsdfScanMatcher2d fine(options.local.fine_matcher);
+    std::optional<Rigid2d> best;
+    double best_score = options.localization.max_mean_abs_tsdf_m;
+    for (const std::size_t s : candidates) {
+      const Submap2d& submap = *local.submaps()[s];
+      const Rigid2d T_global_submap = graph.pose(submap_records[s].graph_node);
+      Rigid2d T_submap_sensor = T_global_submap.inverse() * predicted;
+      if (Result<TsdfScanMatch2d> m = coarse.match(submap.coarse(), points, T_submap_sensor)) T_submap_sensor = m->T_map_sensor;
+      if (Result<TsdfScanMatch2d> m = fine.match(submap.fine(), points, T_submap_sensor)) T_submap_sensor = m->T_map_sensor;
+      const double score = mean_abs_tsdf(submap.fine(), points, T_submap_sensor);
+      if (score <= best_score) {
+        best_score = score;
+        best = T_global_submap * T_submap_sensor;
+      }
+    }
+    return best;
+  }
+
+  // Branch and bound against the candidates (windowed around `predicted`, or each submap's full extent).
+  std::optional<Rigid2d> relocalize(const std::vector<Eigen::Vector2d>& points, const std::optional<Rigid2d>& predicted,
+                                    const std::vector<std::size_t>& candidates) {
+    const TsdfScanMatcher2d refiner(refiner_options);
+    std::optional<Rigid2d> best;
+    double best_score = options.loop_closure.max_refined_mean_abs_tsdf_m;
+    for (const std::size_t s : candidates) {
+      const Submap2d& submap = *local.submaps()[s];
+      const std::shared_ptr<const BranchAndBoundMatcher2d> matcher = matcher_for(s, submap);
+      if (!matcher) continue;
+      const Rigid2d T_global_submap = graph.pose(submap_records[s].graph_node);
+      Result<BranchAndBoundMatch2d> m =
+          predicted ? matcher->match(points, T_global_submap.inverse() * *predicted,
+                                     options.loop_closure.linear_search_window_m,
+                                     options.loop_closure.angular_search_window_deg)
+                    : matcher->match_full_submap(points);
+      if (!m || !m->accepted) continue;
+      Rigid2d pose = m->T_submap_sensor;
+      if (Result<TsdfScanMatch2d> f = refiner.match(submap.fine(), points, pose)) pose = f->T_map_sensor;
+      const double score = mean_abs_tsdf(submap.fine(), points, pose);
+      if (score <= best_score) {
+        best_score = score;
+        best = T_global_submap * pose;
+      }
+    }
+    return best;
+  }
+
+  std::size_t localize_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
+    const std::vector<Eigen::Vector2d> points = LocalSlam2d::voxel_filter(
+        LocalSlam2d::valid_points(scan, options.local.min_range_m, options.local.max_range_m), options.local.voxel_filter_m);
+    std::optional<Rigid2d> predicted;
+    if (loc_pose && loc_last_odometry) {
+      predicted = *loc_pose * (loc_last_odometry->inverse() * odometry_pose);
+    } else if (loc_pose) {
+      predicted = loc_pose;
+    }
+    loc_last_odometry = odometry_pose;
+    std::optional<Rigid2d> pose;
+    if (!points.empty()) {
+      const std::size_t limit = options.localization.candidate_submaps;
+      if (loc_tracking && predicted) pose = track(points, *predicted, nearest_loaded_submaps(predicted->translation(), limit));
+      if (!pose) {
+        const std::optional<Rigid2d> around = predicted ? predicted : loc_initial_guess;
+        pose = relocalize(points, around,
+                          around ? nearest_loaded_submaps(around->translation(), limit) : nearest_loaded_submaps({}, 0));
+        if (pose) ++loc_relocalizations;
+      }
+    }
+    loc_tracking = pose.has_value();
+    if (pose) ++loc_localized;
+    loc_pose = pose ? pose : predicted ? predicted : loc_initial_guess;
+    if (!loc_pose) loc_pose = Rigid2d::identity();
+    loc_trajectory.push_back(*loc_pose);
+    loc_stamps.push_back(scan.stamp);
+    return loc_trajectory.size() - 1;
+  }
+
+  bool localizing() const { return options.mode == Slam2dMode::kLocalization; }
+
   std::size_t add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {
+    if (localizing()) return localize_scan(scan, odometry_pose);
     take_background_result();
     LocalScanResult2d r = local.add_scan(scan, odometry_pose);
     ScanRecord record;
+    record.stamp = scan.stamp;
     record.T_local_sensor = r.T_local_sensor;
     record.odometry = odometry_pose;
     const std::size_t index = scans.size();
@@ -391,7 +499,7 @@ struct Slam2d::Impl {
   }
 
   void finish() {
-    if (!pool) return;
+    if (!pool || localizing()) return;
     pool->wait_idle();
     if (background) {
       background->wait_idle();
@@ -402,6 +510,7 @@ struct Slam2d::Impl {
   }
 
   std::vector<Rigid2d> trajectory() const {
+    if (localizing()) return loc_trajectory;
     std::vector<Rigid2d> out;
     out.reserve(scans.size());
     for (const ScanRecord& s : scans) {
@@ -446,7 +555,64 @@ struct Slam2d::Impl {
   std::size_t finished_count = 0;
   std::size_t loop_closures = 0;
   std::size_t optimizations = 0;
+  // Localisation mode.
+  std::optional<Rigid2d> loc_initial_guess;
+  std::optional<Rigid2d> loc_pose;  // of the last scan
+  std::optional<Rigid2d> loc_last_odometry;
+  bool loc_tracking = false;        // the last scan was localised
+  std::vector<Rigid2d> loc_trajectory;
+  std::vector<Time> loc_stamps;
+  std::size_t loc_localized = 0;
+  std::size_t loc_relocalizations = 0;
 };
+
+namespace {
+
+// Why a state cannot be restored, or nullopt.
+std::optional<std::string> check_state(const Slam2dOptions& o, const Slam2dState& s) {
+  const Submap2dOptions& g = o.local.submaps;
+  if (s.fine_resolution_m != g.fine_resolution_m || s.coarse_resolution_m != g.coarse_resolution_m ||
+      s.truncation_cells != g.truncation_cells || s.insertions_per_submap != g.insertions_per_submap) {
+    return "map geometry (resolutions " + std::to_string(s.fine_resolution_m) + "/" +
+           std::to_string(s.coarse_resolution_m) + " m, truncation " + std::to_string(s.truncation_cells) +
+           " cells, " + std::to_string(s.insertions_per_submap) +
+           " insertions per submap) differs from the options' (submaps.* keys)";
+  }
+  const std::size_t nodes = s.graph_nodes.size();
+  for (const std::size_t a : s.local.active_submaps) {
+    if (a >= s.submaps.size()) return "local.active_submaps: index out of range";
+  }
+  for (const SubmapState2d& m : s.submaps) {
+    if (m.insertions > s.insertions_per_submap) return "submap.insertions: more than insertions_per_submap";
+  }
+  for (const Slam2dState::Scan& scan : s.scans) {
+    if ((scan.node_scan && *scan.node_scan >= s.node_scans.size()) || (scan.anchor && *scan.anchor >= s.node_scans.size())) {
+      return "scan.node_scan/anchor: index out of range";
+    }
+  }
+  for (const Slam2dState::NodeScan& n : s.node_scans) {
+    if (n.graph_node >= nodes || n.scan >= s.scans.size()) return "node_scan: index out of range";
+  }
+  if (s.submap_records.size() > s.submaps.size()) return "submap_records: more records than submaps";
+  for (const Slam2dState::SubmapRecord& m : s.submap_records) {
+    if (m.graph_node >= nodes) return "submap_record.graph_node: index out of range";
+    for (const std::size_t n : m.node_scans) {
+      if (n >= s.node_scans.size()) return "submap_record.node_scans: index out of range";
+    }
+  }
+  for (const PoseGraphConstraint2d& c : s.constraints) {
+    if (c.from_node >= nodes || c.to_node >= nodes) return "constraint: node index out of range";
+  }
+  for (const Slam2dState::Match& m : s.pending_matches) {
+    if (m.submap >= s.submap_records.size() || m.node_scan >= s.node_scans.size()) {
+      return "pending_match: index out of range";
+    }
+  }
+  if (s.nodes_at_last_optimization > s.node_scans.size()) return "nodes_at_last_optimization: out of range";
+  return std::nullopt;
+}
+
+}  // namespace
 
 Slam2d::Slam2d(const Slam2dOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 Slam2d::~Slam2d() = default;
@@ -457,7 +623,123 @@ std::size_t Slam2d::add_scan(const LaserScan2d& scan, const Rigid2d& odometry_po
 
 void Slam2d::finish() { impl_->finish(); }
 
+void Slam2d::set_initial_pose(const Rigid2d& T_global_sensor) { impl_->loc_initial_guess = T_global_sensor; }
+
 std::vector<Rigid2d> Slam2d::trajectory() const { return impl_->trajectory(); }
+
+std::vector<Time> Slam2d::trajectory_stamps() const {
+  if (impl_->localizing()) return impl_->loc_stamps;
+  std::vector<Time> out;
+  out.reserve(impl_->scans.size());
+  for (const Impl::ScanRecord& s : impl_->scans) out.push_back(s.stamp);
+  return out;
+}
+
+Slam2dState Slam2d::export_state() {
+  Impl& m = *impl_;
+  if (m.pool) m.pool->wait_idle();
+  if (m.background) {
+    m.background->wait_idle();
+    m.take_background_result();
+  }
+  Slam2dState s;
+  const Submap2dOptions& g = m.options.local.submaps;
+  s.fine_resolution_m = g.fine_resolution_m;
+  s.coarse_resolution_m = g.coarse_resolution_m;
+  s.truncation_cells = g.truncation_cells;
+  s.insertions_per_submap = g.insertions_per_submap;
+  s.local = m.local.export_state();
+  for (const std::unique_ptr<Submap2d>& submap : m.local.submaps()) {
+    SubmapState2d out;
+    out.T_local_submap = submap->T_local_submap();
+    out.insertions = submap->insertion_count();
+    out.fine_bounds = submap->fine_cell_bounds();
+    out.coarse_bounds = submap->coarse_cell_bounds();
+    out.fine_blocks = export_tsdf_blocks(submap->fine());
+    out.coarse_blocks = export_tsdf_blocks(submap->coarse());
+    s.submaps.push_back(std::move(out));
+  }
+  for (const Impl::ScanRecord& r : m.scans) {
+    s.scans.push_back({r.stamp, r.T_local_sensor, r.odometry, r.node_scan, r.anchor, r.T_anchor_scan});
+  }
+  for (const Impl::NodeScan& n : m.node_scans) s.node_scans.push_back({n.graph_node, n.scan, *n.points, n.T_local_sensor});
+  for (const Impl::SubmapRecord& r : m.submap_records) s.submap_records.push_back({r.graph_node, r.node_scans, r.finished});
+  for (std::size_t i = 0; i < m.graph.node_count(); ++i) {
+    s.graph_nodes.push_back({m.graph.kind(i), m.graph.raw_pose(i), m.graph.is_fixed(i)});
+  }
+  s.constraints = m.graph.constraints();
+  {
+    const std::lock_guard<std::mutex> lock(m.found_mutex);
+    for (const Impl::Found& f : m.found) s.pending_matches.push_back({f.submap, f.node_scan, f.T_submap_sensor});
+    s.search_jobs = m.search_jobs;
+    s.connected_search_jobs = m.connected_search_jobs;
+  }
+  s.T_global_local = m.T_global_local;
+  s.newest_closure_node = m.newest_closure_node;
+  s.pending_closures = m.pending_closures;
+  s.nodes_at_last_optimization = m.nodes_at_last_optimization;
+  s.finished_submaps = m.finished_count;
+  s.loop_closures = m.loop_closures;
+  s.optimizations = m.optimizations;
+  return s;
+}
+
+Result<std::unique_ptr<Slam2d>> Slam2d::from_state(const Slam2dOptions& options, const Slam2dState& s) {
+  if (const std::optional<std::string> why = check_state(options, s)) return Error{"Slam2d state: " + *why};
+  auto slam = std::make_unique<Slam2d>(options);
+  Impl& m = *slam->impl_;
+  std::vector<std::unique_ptr<Submap2d>> submaps;
+  for (const SubmapState2d& in : s.submaps) {
+    auto submap = std::make_unique<Submap2d>(in.T_local_submap, options.local.submaps);
+    import_tsdf_blocks(in.fine_blocks, submap->fine_for_restore());
+    import_tsdf_blocks(in.coarse_blocks, submap->coarse_for_restore());
+    submap->restore_counters(in.insertions, in.fine_bounds, in.coarse_bounds);
+    submaps.push_back(std::move(submap));
+  }
+  m.local.restore(s.local, std::move(submaps));
+  for (const Slam2dState::Scan& r : s.scans) {
+    m.scans.push_back({r.stamp, r.T_local_sensor, r.odometry, r.node_scan, r.anchor, r.T_anchor_scan});
+  }
+  for (const Slam2dState::NodeScan& n : s.node_scans) {
+    m.node_scans.push_back({n.graph_node, n.scan, std::make_shared<const std::vector<Eigen::Vector2d>>(n.points),
+                            n.T_local_sensor});
+  }
+  for (const Slam2dState::SubmapRecord& r : s.submap_records) m.submap_records.push_back({r.graph_node, r.node_scans, r.finished});
+  for (std::size_t i = 0; i < s.graph_nodes.size(); ++i) {
+    const Slam2dState::GraphNode& n = s.graph_nodes[i];
+    m.graph.add_node(n.kind, Rigid2d());
+    m.graph.set_raw_pose(i, n.x_y_theta);
+    m.graph.set_fixed(i, n.fixed);
+  }
+  for (const PoseGraphConstraint2d& c : s.constraints) {
+    try {
+      m.graph.add_constraint(c);
+    } catch (const std::exception& e) {  // from == to or an information matrix that is not SPD
+      return Error{std::string("Slam2d state: constraint rejected: ") + e.what()};
+    }
+  }
+  for (const Slam2dState::Match& f : s.pending_matches) m.found.push_back({f.submap, f.node_scan, f.T_submap_sensor});
+  m.search_jobs = s.search_jobs;
+  m.connected_search_jobs = s.connected_search_jobs;
+  m.T_global_local = s.T_global_local;
+  m.newest_closure_node = s.newest_closure_node;
+  m.pending_closures = s.pending_closures;
+  m.nodes_at_last_optimization = s.nodes_at_last_optimization;
+  m.finished_count = s.finished_submaps;
+  m.loop_closures = s.loop_closures;
+  m.optimizations = s.optimizations;
+  return slam;
+}
+
+Result<void> Slam2d::save(const std::filesystem::path& path) { return save_slam2d_state(export_state(), path); }
+
+Result<std::unique_ptr<Slam2d>> Slam2d::load(const std::filesystem::path& path, const Slam2dOptions& options) {
+  Result<Slam2dState> state = load_slam2d_state(path);
+  if (!state) return state.error();
+  Result<std::unique_ptr<Slam2d>> slam = from_state(options, *state);
+  if (!slam) return Error{path.string() + ": " + slam.error().message};
+  return slam;
+}
 
 std::vector<SubmapView2d> Slam2d::submaps() const {
   std::vector<SubmapView2d> out;
@@ -489,6 +771,11 @@ Slam2dStatistics Slam2d::statistics() const {
   s.local_matching_time_s = impl_->local.matching_time_s();
   s.local_insertion_time_s = impl_->local.insertion_time_s();
   s.optimization_time_s = impl_->optimization_time_s;
+  if (impl_->localizing()) {
+    s.scans = impl_->loc_trajectory.size();
+    s.matched_scans = impl_->loc_localized;
+    s.relocalizations = impl_->loc_relocalizations;
+  }
   return s;
 }
 

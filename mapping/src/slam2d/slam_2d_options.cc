@@ -102,6 +102,14 @@ Slam2dOptions read_slam2d_options(ConfigMap& root) {
     c.threads = m->optional<std::uint32_t>("threads", static_cast<std::uint32_t>(c.threads), {1, 256});
     c.deterministic = m->optional<bool>("deterministic", c.deterministic);
   }
+  if (std::optional<ConfigMap> m = root.optional_map("localization")) {
+    Localization2dOptions& l = o.localization;
+    l.max_mean_abs_tsdf_m = m->optional<double>("max_mean_abs_tsdf_m", l.max_mean_abs_tsdf_m, {0.0, 10.0, true});
+    l.relocalization_max_mean_abs_tsdf_m = m->optional<double>(
+        "relocalization_max_mean_abs_tsdf_m", l.relocalization_max_mean_abs_tsdf_m, {0.0, 10.0, true});
+    l.candidate_submaps =
+        m->optional<std::uint32_t>("candidate_submaps", static_cast<std::uint32_t>(l.candidate_submaps), {1, 1000});
+  }
   root.finish();
   return o;
 }

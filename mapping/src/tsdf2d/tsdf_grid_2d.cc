@@ -43,6 +43,12 @@ TsdfCell2d& TsdfGrid2d::cell(const Eigen::Vector2i& index) {
   return slot->cells[ly * kBlockEdgeCells + lx];
 }
 
+TsdfCell2d* TsdfGrid2d::block_cells(const Eigen::Vector2i& block) {
+  std::unique_ptr<Block>& slot = blocks_[block_key(block)];
+  if (!slot) slot = std::make_unique<Block>();
+  return slot->cells;
+}
+
 const TsdfCell2d* TsdfGrid2d::find(const Eigen::Vector2i& index, BlockCursor& cursor) const {
   const Eigen::Vector2i block(floor_div(index.x(), kBlockEdgeCells), floor_div(index.y(), kBlockEdgeCells));
   if (!cursor.looked_up || block != cursor.block) {

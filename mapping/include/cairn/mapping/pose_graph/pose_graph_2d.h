@@ -73,6 +73,10 @@ class PoseGraph2d {
   // Re-seeds a node (e.g. nodes added since the last solve, moved by the last correction).
   void set_pose(std::size_t node, const Rigid2d& T_world_node);
   PoseGraphNodeKind2d kind(std::size_t node) const;
+  // The parameter block (x, y, theta) exactly as stored (theta not re-normalised), for bit-exact
+  // serialization; throw std::out_of_range on a bad id.
+  Eigen::Vector3d raw_pose(std::size_t node) const;
+  void set_raw_pose(std::size_t node, const Eigen::Vector3d& x_y_theta);
 
   std::size_t node_count() const { return nodes_.size(); }
   std::size_t constraint_count() const { return constraints_.size(); }

@@ -65,6 +65,17 @@ struct LocalScanResult2d {
   std::vector<std::size_t> finished_submaps;      // submaps that finished with this scan
 };
 
+// Everything of LocalSlam2d but its submaps and timers, for saving and restoring (Slam2d state file).
+struct LocalSlam2dState {
+  std::vector<std::size_t> active_submaps;  // oldest first
+  std::optional<Rigid2d> last_odometry;
+  Rigid2d last_T_local_sensor;
+  std::optional<Rigid2d> last_inserted_pose;
+  Time last_inserted_stamp;
+  std::size_t scans = 0;
+  std::size_t matched_scans = 0;
+};
+
 class LocalSlam2d {
  public:
   // Throws std::invalid_argument for inconsistent options (via the submap and matcher constructors).
@@ -78,6 +89,10 @@ class LocalSlam2d {
   // Wall time summed over add_scan(): filtering + matching, and TSDF insertion.
   double matching_time_s() const { return matching_time_s_; }
   double insertion_time_s() const { return insertion_time_s_; }
+
+  LocalSlam2dState export_state() const;
+  // Replaces the whole state; the caller validated that active indices lie inside `submaps`.
+  void restore(const LocalSlam2dState& state, std::vector<std::unique_ptr<Submap2d>> submaps);
 
   // The valid beams of a scan within the range limits, and their voxel-filtered subset.
   static std::vector<Eigen::Vector2d> valid_points(const LaserScan2d& scan, float min_range_m, float max_range_m);

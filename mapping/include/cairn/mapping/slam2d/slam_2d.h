@@ -17,16 +17,28 @@
 // many new scan nodes; the searches run on while the scans in between are matched), so two runs on
 // the same input give the same trajectory; otherwise jobs and the optimiser run in the background
 // and their results are taken at the next scan.
+//
+// Localisation mode (Slam2dOptions::mode, on a Slam2d made by from_state()/load()): the loaded
+// submaps are frozen. Every scan is predicted from the previous localised pose and the odometry
+// change, matched (coarse then fine continuous matcher) against the nearest loaded submaps and
+// accepted by its mean |TSDF| (Localization2dOptions); a scan that fails, and the first scan, is
+// relocalised by branch and bound against the nearest loaded submaps (window around the prediction,
+// or around set_initial_pose(); the full extent of every loaded submap when the pose is unknown).
+// No submap, node or constraint is added: export_state() returns the loaded map unchanged, and
+// trajectory() returns the localised poses (a scan that could not be localised keeps its prediction).
 // Not thread-safe: one thread calls add_scan()/finish().
 
 #include <cstddef>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
 #include "cairn/core/laser_scan_2d.h"
+#include "cairn/core/result.h"
 #include "cairn/core/transform.h"
 #include "cairn/mapping/slam2d/local_slam_2d.h"
 #include "cairn/mapping/slam2d/slam_2d_options.h"
+#include "cairn/mapping/slam2d/slam_2d_state_file.h"
 
 namespace cairn::mapping {
 
@@ -38,6 +50,7 @@ struct Slam2dStatistics {
   std::size_t finished_submaps = 0;
   std::size_t search_jobs = 0;           // scan-vs-submap searches run
   std::size_t connected_search_jobs = 0; // of them with the narrow window of a connected pair
+  std::size_t relocalizations = 0;       // localisation mode: scans placed by branch and bound
   std::size_t loop_closures = 0;         // accepted loop-closure constraints
   std::size_t optimizations = 0;
   std::size_t matchers_built = 0;        // branch-and-bound pyramids built (cache misses)
@@ -65,13 +78,29 @@ class Slam2d {
   // Returns the scan's index (0, 1, ... in call order).
   std::size_t add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose);
 
+  // Localisation mode: the guess of the first scan's global pose (otherwise searched globally).
+  void set_initial_pose(const Rigid2d& T_global_sensor);
+
   // Waits for all search jobs, adds their constraints and runs the final optimisation.
   void finish();
 
-  // Current global pose of every scan added, in call order.
+  // Current global pose of every scan added, in call order, and the scans' stamps.
   std::vector<Rigid2d> trajectory() const;
+  std::vector<Time> trajectory_stamps() const;
   std::vector<SubmapView2d> submaps() const;
   Slam2dStatistics statistics() const;
+
+  // Saving and loading (file format in slam_2d_state_file.h). export_state() first waits for the
+  // running search jobs (and, non-deterministic, the background optimiser, taking its result), but
+  // adds nothing to the graph: in deterministic mode a run restored with from_state() continues
+  // exactly like the original (same trajectory bit for bit); matcher caches are rebuilt on demand.
+  Slam2dState export_state();
+  // Error (never a throw) if the state's map geometry differs from `options` or its indices do not
+  // fit together; options may otherwise differ from the saving run's. Throws std::invalid_argument
+  // for inconsistent options, as the constructor.
+  static Result<std::unique_ptr<Slam2d>> from_state(const Slam2dOptions& options, const Slam2dState& state);
+  Result<void> save(const std::filesystem::path& path);
+  static Result<std::unique_ptr<Slam2d>> load(const std::filesystem::path& path, const Slam2dOptions& options);
 
  private:
   struct Impl;

@@ -57,10 +57,28 @@ struct LoopClosure2dOptions {
   bool deterministic = true;              // wait for jobs and optimise at each solve point (reproducible)
 };
 
+// kMapping builds the map; kLocalization tracks the sensor in a loaded map (Slam2d::from_state /
+// load) without changing it (set by the caller, e.g. `cairn map --localize`, not by the YAML file).
+enum class Slam2dMode { kMapping, kLocalization };
+
+struct Localization2dOptions {
+  // A scan is localised when the mean min(|Phi|, tau) of its points on the fine grid of the best
+  // loaded submap is at most this (after the continuous match); otherwise branch and bound
+  // relocalises it (window of loop_closure.*_search_window_* around the prediction, or every loaded
+  // submap's full extent while the pose is unknown).
+  double max_mean_abs_tsdf_m = 0.05;
+  // Branch-and-bound acceptance of relocalisation on the coarse grid (discrete cells, so looser than
+  // the loop closures'); the refined pose must then pass loop_closure.max_refined_mean_abs_tsdf_m.
+  double relocalization_max_mean_abs_tsdf_m = 0.1;
+  std::size_t candidate_submaps = 3;  // nearest loaded submaps tried per scan
+};
+
 struct Slam2dOptions {
   LocalSlam2dOptions local;
   PoseGraphWeights2dOptions weights;
   LoopClosure2dOptions loop_closure;
+  Slam2dMode mode = Slam2dMode::kMapping;
+  Localization2dOptions localization;
 };
 
 // Reads the keys of `map` (the top level of a slam2d file) and calls map.finish().

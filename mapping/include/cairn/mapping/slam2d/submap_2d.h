@@ -48,6 +48,17 @@ class Submap2d {
   const Eigen::AlignedBox2i& fine_cell_bounds() const { return fine_bounds_; }
   const Eigen::AlignedBox2i& coarse_cell_bounds() const { return coarse_bounds_; }
 
+  // Loading a saved map only (mapping/slam2d/slam_2d_state_file.h): the grids to fill and the
+  // counters to restore; the submap is then as it was when saved.
+  TsdfGrid2d& fine_for_restore() { return fine_; }
+  TsdfGrid2d& coarse_for_restore() { return coarse_; }
+  void restore_counters(std::size_t insertions, const Eigen::AlignedBox2i& fine_bounds,
+                        const Eigen::AlignedBox2i& coarse_bounds) {
+    insertions_ = insertions;
+    fine_bounds_ = fine_bounds;
+    coarse_bounds_ = coarse_bounds;
+  }
+
  private:
   Rigid2d T_local_submap_;
   std::size_t insertions_per_submap_;

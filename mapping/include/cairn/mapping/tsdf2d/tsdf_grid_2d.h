@@ -76,6 +76,20 @@ class TsdfGrid2d {
   std::optional<TsdfSample2d> interpolate(const Eigen::Vector2d& point_in_map) const;
 
   std::size_t block_count() const { return blocks_.size(); }
+
+  // Serialization (mapping/slam2d/slam_2d_state_file.h): visits every allocated block as
+  // f(block index, its kBlockEdgeCells^2 cells row-major, cell (bx*16 + lx, by*16 + ly) at ly*16 + lx),
+  // in hash order (callers sort for a stable layout).
+  template <typename F>
+  void for_each_block(F&& f) const {
+    for (const auto& [key, block] : blocks_) {
+      const Eigen::Vector2i index(static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32U)),
+                                  static_cast<std::int32_t>(static_cast<std::uint32_t>(key & 0xFFFFFFFFU)));
+      f(index, static_cast<const TsdfCell2d*>(block->cells));
+    }
+  }
+  // The cells of a block (allocated if needed), for loading a saved grid.
+  TsdfCell2d* block_cells(const Eigen::Vector2i& block);
   std::size_t known_cell_count() const;
 
  private:
