@@ -261,6 +261,12 @@ int run_save_map(const CommonOptions& o, const std::filesystem::path& dir) {
         const std::size_t n = cairn::station::write_cloud_ply(cloud, dir / "map.ply");
         std::cout << "wrote " << (dir / "map.ply").string() << " (" << n << " points, frame "
                   << (cloud.header.frame_id ? cloud.header.frame_id : "") << ")\n";
+        if (n > 0) {
+          const cairn::station::TopViewImage v = cairn::station::write_cloud_top_view_png(cloud, dir / "map.png");
+          std::cout << "wrote " << (dir / "map.png").string() << " (" << v.width << "x" << v.height << " px, "
+                    << v.resolution_m << " m/px, " << v.occupied_cells << " occupied, lower-left corner at "
+                    << v.origin_xy.x() << ", " << v.origin_xy.y() << ")\n";
+        }
         rc = 0;
       });
   if (rc == 3) std::cerr << "cairn-station: no /map/points within " << o.timeout_s << " s\n";

@@ -1,14 +1,20 @@
 #include "station_messages.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <fstream>
+#include <limits>
 #include <optional>
 #include <span>
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 
 #include "cairn/core/crc32.h"
+#include "cairn/daemon/png_encoder.h"
 #include "cairn/mapping/point_cloud_ply.h"
 
 namespace cairn::station {
@@ -135,7 +141,9 @@ std::string status_screen(const cairn_msgs_msg_dds__Status_& m) {
   return out;
 }
 
-std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path) {
+namespace {
+// The cloud's points as map points; throws on a layout without float32 x, y, z or with too little data.
+std::vector<mapping::VoxelPoint> cloud_points(const sensor_msgs_msg_dds__PointCloud2_& m) {
   const auto ox = float_field_offset(m, "x");
   const auto oy = float_field_offset(m, "y");
   const auto oz = float_field_offset(m, "z");
@@ -155,8 +163,56 @@ std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const st
     points[i].intensity = oi ? read_f32(p + *oi) : 0.0F;
     points[i].count = 1;
   }
+  return points;
+}
+}  // namespace
+
+std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path) {
+  const std::vector<mapping::VoxelPoint> points = cloud_points(m);
   mapping::write_ply_binary(path, points);
-  return n;
+  return points.size();
+}
+
+TopViewImage write_cloud_top_view_png(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path,
+                                      double resolution_m, std::uint32_t max_side_px) {
+  if (!(resolution_m > 0.0) || max_side_px == 0) throw std::invalid_argument("top view: resolution and size must be > 0");
+  const std::vector<mapping::VoxelPoint> points = cloud_points(m);
+  TopViewImage v;
+  Eigen::AlignedBox3d box;
+  for (const mapping::VoxelPoint& p : points) {
+    if (p.position_in_map.allFinite()) box.extend(p.position_in_map.cast<double>());
+  }
+  if (box.isEmpty()) throw std::runtime_error("top view: the cloud has no finite point");
+  // Coarser cells rather than an unbounded image for a very large map.
+  const double extent = std::max(box.sizes().x(), box.sizes().y());
+  v.resolution_m = std::max(resolution_m, extent / static_cast<double>(max_side_px - 1));
+  v.width = static_cast<std::uint32_t>(box.sizes().x() / v.resolution_m) + 1;
+  v.height = static_cast<std::uint32_t>(box.sizes().y() / v.resolution_m) + 1;
+  v.origin_xy = {box.min().x(), box.min().y()};
+  // Highest point per cell, drawn dark (low) to light grey (high) on white; +y is up in the image.
+  std::vector<float> top(static_cast<std::size_t>(v.width) * v.height, -std::numeric_limits<float>::infinity());
+  for (const mapping::VoxelPoint& p : points) {
+    if (!p.position_in_map.allFinite()) continue;
+    const auto col = static_cast<std::uint32_t>((p.position_in_map.x() - box.min().x()) / v.resolution_m);
+    const auto row = static_cast<std::uint32_t>((box.max().y() - p.position_in_map.y()) / v.resolution_m);
+    float& t = top[static_cast<std::size_t>(std::min(row, v.height - 1)) * v.width + std::min(col, v.width - 1)];
+    t = std::max(t, p.position_in_map.z());
+  }
+  const double z_span = std::max(box.sizes().z(), 1e-6);
+  std::vector<std::uint8_t> gray(top.size(), 255);
+  for (std::size_t i = 0; i < top.size(); ++i) {
+    if (!std::isfinite(top[i])) continue;
+    gray[i] = static_cast<std::uint8_t>(std::lround(200.0 * (top[i] - box.min().z()) / z_span));
+    ++v.occupied_cells;
+  }
+  std::vector<std::uint8_t> scratch, png;
+  if (Result<void> r = daemon::encode_png({v.width, v.height, daemon::PngColor::kGray8, gray}, 6, scratch, png); !r.ok()) {
+    throw std::runtime_error("top view: " + r.error().message);
+  }
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+  return v;
 }
 
 }  // namespace cairn::station

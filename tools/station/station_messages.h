@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "cairn_msgs/msg/CommandAck.h"
@@ -32,5 +33,18 @@ std::string status_screen(const cairn_msgs_msg_dds__Status_& m);
 // binary PLY (cairn's map layout). Returns the number of points written; throws on a cloud without
 // float32 x/y/z or on an I/O error.
 std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path);
+
+// A top view of a map cloud as an 8-bit grey PNG: one pixel per `resolution_m` cell (coarser if the map
+// would exceed `max_side_px`), white where no point fell, otherwise the cell's highest point from dark
+// (lowest z of the cloud) to light grey (highest). Image row 0 is the largest y. Throws like
+// write_cloud_ply, or when the cloud has no finite point.
+struct TopViewImage {
+  std::uint32_t width = 0, height = 0;
+  double resolution_m = 0.0;
+  Eigen::Vector2d origin_xy = Eigen::Vector2d::Zero();  // map x, y of the lower-left pixel's corner
+  std::size_t occupied_cells = 0;
+};
+TopViewImage write_cloud_top_view_png(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path,
+                                      double resolution_m = 0.05, std::uint32_t max_side_px = 4096);
 
 }  // namespace cairn::station

@@ -190,6 +190,31 @@ TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
                     ply.find("element vertex " + std::to_string(m["width"].get<int>()) + "\n") != std::string::npos;
   }
   EXPECT_TRUE(matches_a_map) << ply.substr(0, 300);
+
+  // ... and its top view is a grey PNG of the size it reported, with at most one occupied cell per point.
+  const std::string png = read_file(dir / "station/map.png");
+  ASSERT_GE(png.size(), 33U);
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  const auto be32 = [&png](std::size_t at) {
+    return (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at])) << 24) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 1])) << 16) |
+           (static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 2])) << 8) |
+           static_cast<std::uint32_t>(static_cast<unsigned char>(png[at + 3]));
+  };
+  EXPECT_EQ(png[24], 8);  // bit depth
+  EXPECT_EQ(png[25], 0);  // greyscale
+  const std::string saved = read_file(dir / "station-save-map.out");
+  const std::string size = std::to_string(be32(16)) + "x" + std::to_string(be32(20)) + " px";
+  EXPECT_NE(saved.find(size), std::string::npos) << saved;
+  const std::size_t occupied_at = saved.find(" m/px, ");
+  ASSERT_NE(occupied_at, std::string::npos) << saved;
+  const long occupied = std::stol(saved.substr(occupied_at + 7));
+  EXPECT_GT(occupied, 0) << saved;
+  EXPECT_LE(static_cast<std::size_t>(occupied), static_cast<std::size_t>(be32(16)) * be32(20)) << saved;
+  bool within_a_map = false;
+  for (const json& m : sent_maps) within_a_map = within_a_map || occupied <= m["width"].get<long>();
+  EXPECT_TRUE(within_a_map) << saved;
 }
 
 // Two cameras: cam0 MJPG (tiny JPEGs, each with its own comment), cam1 YUYV.
