@@ -30,6 +30,7 @@
 #include "cairn/idl/dds/topic.h"
 #include "cairn/idl/dds/writer.h"
 #include "cairn_msgs/msg/Command.h"
+#include "cairn/mapping/point_cloud_ply.h"
 #include "station_messages.h"
 
 namespace dds = cairn::idl::dds;
@@ -258,11 +259,12 @@ int run_save_map(const CommonOptions& o, const std::filesystem::path& dir) {
       p, "rt/map/points", sensor_msgs_msg_dds__PointCloud2__desc, dds::latched_profile(1), opt,
       [&](const sensor_msgs_msg_dds__PointCloud2_& cloud) {
         std::filesystem::create_directories(dir);
-        const std::size_t n = cairn::station::write_cloud_ply(cloud, dir / "map.ply");
-        std::cout << "wrote " << (dir / "map.ply").string() << " (" << n << " points, frame "
+        const std::vector<cairn::mapping::VoxelPoint> points = cairn::station::cloud_points(cloud);
+        cairn::mapping::write_ply_binary(dir / "map.ply", points);
+        std::cout << "wrote " << (dir / "map.ply").string() << " (" << points.size() << " points, frame "
                   << (cloud.header.frame_id ? cloud.header.frame_id : "") << ")\n";
-        if (n > 0) {
-          const cairn::station::TopViewImage v = cairn::station::write_cloud_top_view_png(cloud, dir / "map.png");
+        if (!points.empty()) {
+          const cairn::station::TopViewImage v = cairn::station::write_top_view_png(points, dir / "map.png");
           std::cout << "wrote " << (dir / "map.png").string() << " (" << v.width << "x" << v.height << " px, "
                     << v.resolution_m << " m/px, " << v.occupied_cells << " occupied, lower-left corner at "
                     << v.origin_xy.x() << ", " << v.origin_xy.y() << ")\n";

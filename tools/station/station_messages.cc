@@ -141,8 +141,6 @@ std::string status_screen(const cairn_msgs_msg_dds__Status_& m) {
   return out;
 }
 
-namespace {
-// The cloud's points as map points; throws on a layout without float32 x, y, z or with too little data.
 std::vector<mapping::VoxelPoint> cloud_points(const sensor_msgs_msg_dds__PointCloud2_& m) {
   const auto ox = float_field_offset(m, "x");
   const auto oy = float_field_offset(m, "y");
@@ -165,18 +163,10 @@ std::vector<mapping::VoxelPoint> cloud_points(const sensor_msgs_msg_dds__PointCl
   }
   return points;
 }
-}  // namespace
 
-std::size_t write_cloud_ply(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path) {
-  const std::vector<mapping::VoxelPoint> points = cloud_points(m);
-  mapping::write_ply_binary(path, points);
-  return points.size();
-}
-
-TopViewImage write_cloud_top_view_png(const sensor_msgs_msg_dds__PointCloud2_& m, const std::filesystem::path& path,
-                                      double resolution_m, std::uint32_t max_side_px) {
+TopViewImage write_top_view_png(const std::vector<mapping::VoxelPoint>& points, const std::filesystem::path& path,
+                                double resolution_m, std::uint32_t max_side_px) {
   if (!(resolution_m > 0.0) || max_side_px == 0) throw std::invalid_argument("top view: resolution and size must be > 0");
-  const std::vector<mapping::VoxelPoint> points = cloud_points(m);
   TopViewImage v;
   Eigen::AlignedBox3d box;
   for (const mapping::VoxelPoint& p : points) {

@@ -285,6 +285,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
       return p.make_queue(s.name + "->measurements", std::min<std::uint32_t>(s.queue.depth, 8192),
                           to_queue_policy(s.queue.overflow), &p.measurements->wake_signal());
     };
+    // This source's IMU samples, drained by the measurement sink.
+    const auto new_imu_output = [&]() -> MeasurementQueue<Stamped<ImuSample>>& {
+      p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
+      p.measurement_sink->add_imu(s.name, *p.imu_queues.back());
+      return *p.imu_queues.back();
+    };
     switch (kind) {
       case DecoderKind::kVelodyne: {
         ActuatorAngleFeed* feed = s.actuated_mount ? feed_of(s.actuated_mount->index_source) : nullptr;
@@ -297,11 +303,7 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
       case DecoderKind::kOuster: {
         const std::optional<std::uint16_t> imu_stream = ouster_imu_stream(s, *p.streams);
         MeasurementQueue<Stamped<ImuSample>>* imu_output = nullptr;
-        if (imu_stream) {
-          p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
-          imu_output = p.imu_queues.back().get();
-          p.measurement_sink->add_imu(s.name, *imu_output);
-        }
+        if (imu_stream) imu_output = &new_imu_output();
         auto stage = std::make_unique<OusterStage>(s, index, *ouster_data_stream(s, *p.streams), q, *p.pools[i],
                                                    *p.sweeps, *p.sweep_queue, back_pressure, p.stop_sources,
                                                    imu_stream, imu_output);
@@ -310,18 +312,14 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
         break;
       }
       case DecoderKind::kOusterImu: {
-        p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
-        p.measurement_sink->add_imu(s.name, *p.imu_queues.back());
         auto stage = std::make_unique<OusterStage>(s, *ouster_imu_stream(s, *p.streams), q, *p.pools[i],
-                                                   *p.imu_queues.back(), back_pressure, p.stop_sources);
+                                                   new_imu_output(), back_pressure, p.stop_sources);
         p.ouster_imu_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;
       }
       case DecoderKind::kXsens: {
-        p.imu_queues.push_back(std::make_unique<MeasurementQueue<Stamped<ImuSample>>>(measurement_queue()));
-        p.measurement_sink->add_imu(s.name, *p.imu_queues.back());
-        auto stage = std::make_unique<XsensStage>(s, q, *p.pools[i], *p.imu_queues.back(), back_pressure, p.stop_sources);
+        auto stage = std::make_unique<XsensStage>(s, q, *p.pools[i], new_imu_output(), back_pressure, p.stop_sources);
         p.xsens_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;

@@ -2,7 +2,9 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <optional>
 #include <span>
@@ -162,8 +164,7 @@ struct DdsOutlet::Impl {
     bool paused = false;
   };
   static constexpr std::size_t kAnsweredCommandsKept = 64;
-  std::vector<AnsweredCommand> answered;  // ring, oldest overwritten
-  std::size_t answered_next = 0;
+  std::deque<AnsweredCommand> answered;  // oldest first
   void publish_ack(const AnsweredCommand& a, bool repeat);
   std::ofstream log;
   Time started = monotonic_now();
@@ -214,11 +215,11 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
     ack_writer.emplace(*ack_topic, dds::default_profile());
   }
   // Created up front when a source can give IMU samples, so a subscriber has matched before the first one.
-  for (const SourceOptions& s : profile.sources) {
-    if ((s.device == DeviceKind::kXsensMti || s.device == DeviceKind::kOuster) && !imu_writer) {
-      imu_topic.emplace(participant, "rt/imu", sensor_msgs_msg_dds__Imu__desc);
-      imu_writer.emplace(*imu_topic, dds::sensor_data_profile());
-    }
+  if (std::any_of(profile.sources.begin(), profile.sources.end(), [](const SourceOptions& s) {
+        return s.device == DeviceKind::kXsensMti || s.device == DeviceKind::kOuster;
+      })) {
+    imu_topic.emplace(participant, "rt/imu", sensor_msgs_msg_dds__Imu__desc);
+    imu_writer.emplace(*imu_topic, dds::sensor_data_profile());
   }
   if (options.cameras) {
     for (const SourceOptions& s : profile.sources) {
@@ -390,12 +391,8 @@ void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
                       reason.empty() ? "" : " (" + reason + ")");
   AnsweredCommand a{sender, c.command_id, c.kind, result, std::move(reason), mode, paused};
   publish_ack(a, false);
-  if (answered.size() < kAnsweredCommandsKept) {
-    answered.push_back(std::move(a));
-  } else {
-    answered[answered_next] = std::move(a);
-  }
-  answered_next = (answered_next + 1) % kAnsweredCommandsKept;
+  answered.push_back(std::move(a));
+  if (answered.size() > kAnsweredCommandsKept) answered.pop_front();
 }
 
 void DdsOutlet::Impl::publish_ack(const AnsweredCommand& a, bool repeat) {

@@ -8,6 +8,7 @@
 
 #include "cairn/core/device_clock_model.h"
 #include "cairn/daemon/packet_input.h"
+#include "cairn/daemon/published_clock_stats.h"
 #include "cairn/daemon/reason_counters.h"
 #include "cairn/daemon/sweep_output.h"
 #include "cairn/drivers/ouster/ouster_imu_packet.h"
@@ -146,13 +147,7 @@ struct LidarDecoder {
     batcher.recycle(std::move(scan));
   }
 
-  void publish_clock_stats() {
-    const DeviceClockModelStats c = clock.stats();
-    clock_offset_ns.store(c.offset_ns, std::memory_order_relaxed);
-    clock_drift_ppm.store(c.drift_ppm, std::memory_order_relaxed);
-    clock_resets.store(c.resets, std::memory_order_relaxed);
-    clock_outliers.store(c.outliers, std::memory_order_relaxed);
-  }
+  void publish_clock_stats() { clock_stats.store(clock.stats()); }
 
   const SourceOptions& source;
   SweepOutput output;
@@ -170,10 +165,7 @@ struct LidarDecoder {
   std::atomic<std::uint64_t> incomplete_frames{0};
   std::atomic<std::uint64_t> points{0};
   std::atomic<std::uint64_t> points_kept{0};
-  std::atomic<double> clock_offset_ns{0.0};
-  std::atomic<double> clock_drift_ppm{0.0};
-  std::atomic<std::uint64_t> clock_resets{0};
-  std::atomic<std::uint64_t> clock_outliers{0};
+  PublishedClockStats clock_stats;
 };
 
 // Far beyond the ranges of every OS IMU (accelerometer up to ±16 g, gyro up to ±2000 deg/s): a value past
@@ -284,13 +276,7 @@ struct ImuDecoder {
     if (w > angular_rate_max.load(std::memory_order_relaxed)) angular_rate_max.store(w, std::memory_order_relaxed);
   }
 
-  void publish_clock_stats() {
-    const DeviceClockModelStats c = clock.stats();
-    clock_offset_ns.store(c.offset_ns, std::memory_order_relaxed);
-    clock_drift_ppm.store(c.drift_ppm, std::memory_order_relaxed);
-    clock_resets.store(c.resets, std::memory_order_relaxed);
-    clock_outliers.store(c.outliers, std::memory_order_relaxed);
-  }
+  void publish_clock_stats() { clock_stats.store(clock.stats()); }
 
   OusterImuStageStats stats() const {
     OusterImuStageStats s;
@@ -299,10 +285,7 @@ struct ImuDecoder {
     s.samples_lost = lost.load();
     s.decode_errors = errors.total();
     s.errors_by_reason = errors.by_name();
-    s.clock_offset_ns = clock_offset_ns.load();
-    s.clock_drift_ppm = clock_drift_ppm.load();
-    s.clock_resets = clock_resets.load();
-    s.clock_outliers = clock_outliers.load();
+    clock_stats.copy_to(s);
     s.acceleration_norm_min_m_s2 = acceleration_norm_min.load();
     s.acceleration_norm_mean_m_s2 = acceleration_norm_mean.load();
     s.acceleration_norm_max_m_s2 = acceleration_norm_max.load();
@@ -326,10 +309,7 @@ struct ImuDecoder {
   std::atomic<double> acceleration_norm_mean{0.0};
   std::atomic<double> acceleration_norm_max{0.0};
   std::atomic<double> angular_rate_max{0.0};
-  std::atomic<double> clock_offset_ns{0.0};
-  std::atomic<double> clock_drift_ppm{0.0};
-  std::atomic<std::uint64_t> clock_resets{0};
-  std::atomic<std::uint64_t> clock_outliers{0};
+  PublishedClockStats clock_stats;
 };
 
 }  // namespace
@@ -410,10 +390,7 @@ OusterStageStats OusterStage::stats() const {
     s.sweeps_dropped = i.output.dropped();
     s.decode_errors = i.errors.total();
     s.errors_by_reason = i.errors.by_name();
-    s.clock_offset_ns = i.clock_offset_ns.load();
-    s.clock_drift_ppm = i.clock_drift_ppm.load();
-    s.clock_resets = i.clock_resets.load();
-    s.clock_outliers = i.clock_outliers.load();
+    i.clock_stats.copy_to(s);
   }
   if (impl.imu) {
     s.has_imu = true;

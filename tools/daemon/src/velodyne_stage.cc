@@ -6,6 +6,7 @@
 
 #include "cairn/core/device_clock_model.h"
 #include "cairn/daemon/packet_input.h"
+#include "cairn/daemon/published_clock_stats.h"
 #include "cairn/daemon/reason_counters.h"
 #include "cairn/daemon/sweep_output.h"
 #include "cairn/daemon/velodyne_source_options.h"
@@ -91,13 +92,7 @@ struct VelodyneStage::Impl {
     output.commit(T_base_sensor);
   }
 
-  void publish_clock_stats() {
-    const DeviceClockModelStats c = clock.stats();
-    clock_offset_ns.store(c.offset_ns, std::memory_order_relaxed);
-    clock_drift_ppm.store(c.drift_ppm, std::memory_order_relaxed);
-    clock_resets.store(c.resets, std::memory_order_relaxed);
-    clock_outliers.store(c.outliers, std::memory_order_relaxed);
-  }
+  void publish_clock_stats() { clock_stats.store(clock.stats()); }
 
   void take_feed_events() {
     if (angle_feed == nullptr) return;
@@ -214,10 +209,7 @@ struct VelodyneStage::Impl {
   std::atomic<std::uint32_t> last_return_mode{0};
   std::atomic<std::uint32_t> last_product_id{0};
   ReasonCounters<VelodyneErrorReason, kVelodyneErrorReasonCount> errors;
-  std::atomic<double> clock_offset_ns{0.0};
-  std::atomic<double> clock_drift_ppm{0.0};
-  std::atomic<std::uint64_t> clock_resets{0};
-  std::atomic<std::uint64_t> clock_outliers{0};
+  PublishedClockStats clock_stats;
   std::atomic<std::uint64_t> points_without_angle{0};
   std::atomic<std::uint64_t> pulses_accepted{0};
   std::atomic<std::uint64_t> pulses_rejected{0};
@@ -260,10 +252,7 @@ LidarStageStats VelodyneStage::stats() const {
   s.errors_by_reason = impl_->errors.by_name();
   s.last_return_mode = impl_->last_return_mode.load();
   s.last_product_id = impl_->last_product_id.load();
-  s.clock_offset_ns = impl_->clock_offset_ns.load();
-  s.clock_drift_ppm = impl_->clock_drift_ppm.load();
-  s.clock_resets = impl_->clock_resets.load();
-  s.clock_outliers = impl_->clock_outliers.load();
+  impl_->clock_stats.copy_to(s);
   s.actuated = impl_->actuated.has_value();
   s.points_without_angle = impl_->points_without_angle.load();
   s.angle_pulses_accepted = impl_->pulses_accepted.load();

@@ -2,6 +2,7 @@
 
 #include "cairn/core/device_clock_model.h"
 #include "cairn/daemon/packet_input.h"
+#include "cairn/daemon/published_clock_stats.h"
 #include "cairn/daemon/reason_counters.h"
 #include "cairn/drivers/xsens/xsens_frame_parser.h"
 #include "cairn/drivers/xsens/xsens_imu_sample.h"
@@ -80,11 +81,7 @@ struct XsensStage::Impl final : drivers::XbusFrameSink {
 
   void publish_counters() {
     skipped_bytes.store(parser.counters().bytes_skipped, std::memory_order_relaxed);
-    const DeviceClockModelStats c = clock.stats();
-    clock_offset_ns.store(c.offset_ns, std::memory_order_relaxed);
-    clock_drift_ppm.store(c.drift_ppm, std::memory_order_relaxed);
-    clock_resets.store(c.resets, std::memory_order_relaxed);
-    clock_outliers.store(c.outliers, std::memory_order_relaxed);
+    clock_stats.store(clock.stats());
   }
 
   BoundedQueue& input;
@@ -109,10 +106,7 @@ struct XsensStage::Impl final : drivers::XbusFrameSink {
   std::atomic<std::uint64_t> without_imu{0};
   std::atomic<std::uint64_t> imu_samples{0};
   std::atomic<std::uint64_t> imu_lost{0};
-  std::atomic<double> clock_offset_ns{0.0};
-  std::atomic<double> clock_drift_ppm{0.0};
-  std::atomic<std::uint64_t> clock_resets{0};
-  std::atomic<std::uint64_t> clock_outliers{0};
+  PublishedClockStats clock_stats;
 };
 
 XsensStage::XsensStage(const SourceOptions& /*source*/, BoundedQueue& input, PacketPool& pool,
@@ -153,10 +147,7 @@ XsensStageStats XsensStage::stats() const {
   s.imu_samples_lost = i.imu_lost.load();
   s.decode_errors = i.errors.total();
   s.errors_by_reason = i.errors.by_name();
-  s.clock_offset_ns = i.clock_offset_ns.load();
-  s.clock_drift_ppm = i.clock_drift_ppm.load();
-  s.clock_resets = i.clock_resets.load();
-  s.clock_outliers = i.clock_outliers.load();
+  i.clock_stats.copy_to(s);
   return s;
 }
 
