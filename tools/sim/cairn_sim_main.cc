@@ -1,10 +1,15 @@
 // cairn-sim: runs a simulator scenario and records the raw device bytes (the MCAP layout cairnd
-// records) plus the ground-truth base pose (TUM).
+// records), or sends them live to cairnd at real time (loopback UDP, ptys), plus the ground-truth base
+// pose (TUM; in live mode on the host's CLOCK_MONOTONIC, the clock cairnd stamps with).
 //   cairn-sim tools/sim/scenarios/NAME.yaml [--seed N] [--duration S] (--record OUT.mcap | --live)
 //             --ground-truth GT.tum [--world-mesh WORLD.obj] [--profile PROFILE.yaml]
 //             [--ouster-metadata OUT.json]
 //   cairn-sim --print-ouster-metadata MODE   (the OS0-128 metadata JSON the config/ouster files hold)
 
+#include <signal.h>
+#include <time.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -16,9 +21,52 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "cairn/sim/live_emitter.h"
 #include "cairn/sim/ouster_simulator.h"
 #include "cairn/sim/scenario.h"
 #include "cairn/sim/simulation.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void request_stop(int) { g_stop.store(true); }
+
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// --live: real-time pacing until the end of the run, --duration or SIGINT/SIGTERM.
+int run_live(const cairn::sim::Scenario& scenario, cairn::sim::Simulation& sim, const std::filesystem::path& ground_truth,
+             double ground_truth_rate_hz) {
+  struct sigaction action{};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  cairn::sim::LiveEmitter emitter(sim.profile(), sim.streams(), sim.start_time(), g_stop);
+  for (const std::string& line : emitter.describe()) fmt::print("  {}\n", line);
+  fmt::print("cairn-sim: {} live for {:.2f} s (SIGINT/SIGTERM stops)\n", scenario.name, sim.duration_s());
+  std::fflush(stdout);
+  const double cpu_start = process_cpu_seconds();
+  emitter.start();
+  (void)sim.run(
+      [&](cairn::Time t, std::uint16_t stream, std::span<const std::byte> bytes) { emitter.emit(t, stream, bytes); },
+      &g_stop);
+  const double wall_s = (cairn::monotonic_now() - emitter.host_start()).to_seconds();
+  const double cpu_s = process_cpu_seconds() - cpu_start;
+  // Simulated t = 0 went out at host_start: the ground truth is on the clock cairnd stamps with.
+  sim.trajectory().write_tum(ground_truth, ground_truth_rate_hz, emitter.host_start().to_seconds());
+  const cairn::sim::LiveStats& live = emitter.stats();
+  fmt::print("cairn-sim: {} live{} after {:.2f} s: {} messages sent, {} dropped, {} not emitted (no live "
+             "transport or Xsens in config mode), {} late > 1 ms (max {:.1f} ms), {} Xsens commands answered; "
+             "cpu {:.1f}% of one core; ground truth {} (CLOCK_MONOTONIC)\n",
+             scenario.name, g_stop.load() ? " stopped by signal" : "", wall_s, live.sent, live.dropped, live.not_emitted,
+             live.late, live.max_lateness_s * 1e3, live.xsens_commands, wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0,
+             ground_truth.string());
+  return 0;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"cairn-sim: disaster-course simulator emitting real device byte streams"};
@@ -69,10 +117,6 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "cairn-sim: give --record OUT.mcap or --live\n");
     return 2;
   }
-  if (live) {
-    fmt::print(stderr, "cairn-sim: --live is not implemented yet; use --record\n");
-    return 2;
-  }
   try {
     const cairn::sim::Scenario scenario = cairn::sim::load_scenario(scenario_file);
     cairn::sim::SimulationOptions options;
@@ -81,6 +125,7 @@ int main(int argc, char** argv) {
     options.profile = profile;
     const auto wall_start = std::chrono::steady_clock::now();
     cairn::sim::Simulation sim(scenario, options);
+    if (live) return run_live(scenario, sim, ground_truth, ground_truth_rate_hz);
     const cairn::sim::RunStats stats = sim.record(record);
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     sim.trajectory().write_tum(ground_truth, ground_truth_rate_hz, sim.start_time().to_seconds());

@@ -105,7 +105,7 @@ std::vector<std::string> Simulation::device_names() const {
   return names;
 }
 
-RunStats Simulation::run(const EmitFn& emit) {
+RunStats Simulation::run(const EmitFn& emit, const std::atomic<bool>* stop) {
   if (ran_) throw std::logic_error("Simulation::run called twice");
   ran_ = true;
   RunStats stats;
@@ -117,6 +117,7 @@ RunStats Simulation::run(const EmitFn& emit) {
     emit(t, stream, bytes);
   };
   for (;;) {
+    if (stop && stop->load(std::memory_order_relaxed)) break;
     DeviceSimulator* next = nullptr;
     Time best = Time::max();
     for (const auto& d : devices_) {

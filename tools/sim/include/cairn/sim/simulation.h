@@ -2,11 +2,13 @@
 // One simulator run: a scenario, the robot profile that names its devices (config/profiles/sim.yaml
 // unless overridden), the precomputed trajectory and one DeviceSimulator per enabled sensor. run()
 // merges the devices' messages in receive-time order (ties: device order) and hands each to the
-// callback; record() writes them with RawRecordingWriter, i.e. the same MCAP layout cairnd records.
+// callback; record() writes them with RawRecordingWriter, i.e. the same MCAP layout cairnd records;
+// cairn-sim --live hands them to a LiveEmitter (live_emitter.h) instead.
 // A run is a pure function of (scenario, profile, seed, duration): same inputs → identical bytes.
 // Construction throws (config/start-up path) when a sensor's source is missing from the profile or
 // has the wrong device kind.
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -50,8 +52,9 @@ class Simulation {
   // the scenario has no Ouster.
   const std::filesystem::path& ouster_metadata_path() const { return ouster_metadata_path_; }
 
-  // Runs every device to the end (once per Simulation object).
-  RunStats run(const EmitFn& emit);
+  // Runs every device to the end (once per Simulation object), or until *stop becomes true (checked
+  // before each message; live mode).
+  RunStats run(const EmitFn& emit, const std::atomic<bool>* stop = nullptr);
   // run() into a raw recording at `path`.
   RunStats record(const std::filesystem::path& path);
 
