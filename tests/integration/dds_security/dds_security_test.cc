@@ -1,0 +1,243 @@
+// cairnd with DDS Security (config/dds/cyclonedds-robot-secure.xml, keys from tools/dds-keys), against
+// cairn-station as whole processes:
+//  - a station with the operator's identity reads /cairn/status and commands the robot;
+//  - a station without security sees nothing, and its command never reaches cairnd;
+//  - a station with a valid identity whose permissions do not grant publishing rt/cairn/command reads
+//    /cairn/status but cannot create the command writer, so cairnd receives nothing from it.
+// ctest runs this binary inside tests/netns-run (a network namespace with only lo, multicast on); the
+// test refuses to start DDS if it sees any other interface.
+
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cairn/daemon/profile.h"
+#include "process_runner.h"
+
+namespace cairn::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using nlohmann::json;
+
+const fs::path kCairnd = fs::path(CAIRN_BINARY_DIR) / "tools/daemon/cairnd";
+const fs::path kStation = fs::path(CAIRN_BINARY_DIR) / "tools/station/cairn-station";
+const fs::path kDdsKeys = fs::path(CAIRN_SOURCE_DIR) / "tools/dds-keys";
+const fs::path kLidarProfile = fs::path(CAIRN_SOURCE_DIR) / "tests/integration/daemon/profiles/lidar-only.yaml";
+const fs::path kRobotSecureConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-robot-secure.xml";
+const fs::path kStationSecureConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-station-secure.xml";
+const fs::path kLoopbackConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-loopback.xml";
+const fs::path kSecuredProfile = fs::path(CAIRN_SOURCE_DIR) / "config/profiles/vlp16-static-secured.yaml";
+
+bool only_loopback() {
+  for (const auto& e : fs::directory_iterator("/sys/class/net")) {
+    if (e.path().filename() != "lo") return false;
+  }
+  return true;
+}
+
+#define REQUIRE_NAMESPACE()                                                                              \
+  if (!only_loopback()) GTEST_SKIP() << "DDS tests run only in a network namespace with just lo "        \
+                                        "(ctest runs them through tests/netns-run)"
+
+// The environment the secured Cyclone configurations read: keys folder, identity, and lo as the NIC.
+std::map<std::string, std::string> secure_env(const fs::path& keys, const std::string& identity) {
+  return {{"CAIRN_DDS_KEYS", keys.string()}, {"CAIRN_DDS_IDENTITY", identity}, {"CAIRN_DDS_INTERFACE", "lo"}};
+}
+
+// A secured robot on lo: keys in dir/keys (robot `robot`, operator `operator`, observer `observer`),
+// cairnd running the lidar test profile with the secured outlet, its published samples in dir/sent.jsonl.
+class SecuredRobot {
+ public:
+  explicit SecuredRobot(const std::string& name)
+      : dir_(fresh_temp_dir(name)),
+        keys_(dir_ / "keys"),
+        keys_status_(run_to_completion({kDdsKeys.string(), keys_.string(), "--domain", "0", "--observer", "observer",
+                                        "--days", "2"},
+                                       dir_ / "dds-keys", 30s)) {
+    const fs::path profile = dir_ / "dds-secured-lidar.yaml";
+    std::ofstream(profile) << read_file(kLidarProfile) << "dds:\n  enabled: true\n  domain_id: 0\n  config_file: "
+                           << kRobotSecureConfig.string() << "\n  status_period_s: 0.5\n  map_points_period_s: 0\n";
+    if (keys_status_ != 0) return;
+    cairnd_.emplace(std::vector<std::string>{kCairnd.string(), "--config", profile.string(), "--duration-s", "45",
+                                             "--no-map", "--output-dir", (dir_ / "out").string(), "--dds-log",
+                                             sent_log().string()},
+                    secure_env(keys_, "robot"), dir_ / "cairnd");
+  }
+
+  int keys_status() const { return keys_status_; }
+  const fs::path& dir() const { return dir_; }
+  const fs::path& keys() const { return keys_; }
+  fs::path sent_log() const { return dir_ / "sent.jsonl"; }
+
+  // Stops cairnd (SIGTERM) and returns its exit status.
+  std::optional<int> stop() {
+    cairnd_->send_signal(SIGTERM);
+    return cairnd_->wait_for(30s);
+  }
+  std::string cairnd_stderr() const { return cairnd_->stderr_text(); }
+
+  // What cairnd logged as published on `topic`.
+  std::vector<json> sent_on(const std::string& topic) const {
+    std::vector<json> v;
+    std::ifstream in(sent_log());
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty()) continue;
+      json j = json::parse(line);
+      if (j.value("topic", "") == topic) v.push_back(std::move(j));
+    }
+    return v;
+  }
+
+ private:
+  fs::path dir_;
+  fs::path keys_;
+  int keys_status_;
+  std::optional<ChildProcess> cairnd_;
+};
+
+struct StationRun {
+  std::optional<int> status;  // nullopt: still running after the deadline (then killed)
+  std::string out;
+  std::string err;
+};
+
+// Runs cairn-station with `args` (after the common options) and the extra environment `env`.
+StationRun run_station(const fs::path& log_prefix, const fs::path& config, double timeout_s,
+                       const std::vector<std::string>& args, const std::map<std::string, std::string>& env) {
+  std::vector<std::string> argv = {kStation.string(), "--dds-config", config.string(), "--timeout-s",
+                                   std::to_string(timeout_s)};
+  argv.insert(argv.end(), args.begin(), args.end());
+  StationRun run;
+  {
+    ChildProcess station(argv, env, log_prefix);
+    run.status = station.wait_for(std::chrono::milliseconds(static_cast<long>(timeout_s * 1000)) + 20s);
+  }
+  run.out = read_file(fs::path(log_prefix.string() + ".out"));
+  run.err = read_file(fs::path(log_prefix.string() + ".err"));
+  return run;
+}
+
+TEST(DdsSecurity, ShippedSecuredProfileSelectsTheSecuredRobotConfiguration) {
+  const daemon::RobotProfile profile = daemon::load_robot_profile(kSecuredProfile);
+  EXPECT_TRUE(profile.dds.enabled);
+  EXPECT_EQ(fs::weakly_canonical(profile.dds.config_file), fs::weakly_canonical(kRobotSecureConfig));
+  const std::string xml = read_file(profile.dds.config_file);
+  for (const char* element : {"<Authentication>", "<AccessControl>", "<Cryptographic/>", "${CAIRN_DDS_KEYS}"}) {
+    EXPECT_NE(xml.find(element), std::string::npos) << element;
+  }
+}
+
+TEST(DdsSecurity, KeysScriptWritesOwnerOnlyPrivateKeysAndRefusesToOverwrite) {
+  const fs::path dir = fresh_temp_dir("dds-keys");
+  const fs::path keys = dir / "keys";
+  ASSERT_EQ(run_to_completion({kDdsKeys.string(), keys.string(), "--robot", "rover", "--operator", "alice",
+                               "--operator", "bob", "--days", "3"},
+                              dir / "dds-keys", 30s),
+            0)
+      << read_file(dir / "dds-keys.err");
+  for (const char* file : {"identity_ca.pem", "permissions_ca.pem", "governance.p7s"}) {
+    EXPECT_TRUE(fs::is_regular_file(keys / file)) << file;
+  }
+  std::vector<fs::path> private_keys = {keys / "ca-private/identity_ca.key", keys / "ca-private/permissions_ca.key"};
+  for (const char* name : {"rover", "alice", "bob"}) {
+    for (const char* file : {"cert.pem", "key.pem", "permissions.p7s"}) {
+      EXPECT_TRUE(fs::is_regular_file(keys / name / file)) << name << "/" << file;
+    }
+    private_keys.push_back(keys / name / "key.pem");
+    // The grant names the certificate's subject.
+    EXPECT_NE(read_file(keys / name / "permissions.xml").find(std::string("<subject_name>CN=") + name + ",O=cairn<"),
+              std::string::npos)
+        << name;
+  }
+  for (const fs::path& key : private_keys) {
+    EXPECT_EQ(fs::status(key).permissions() & fs::perms::all, fs::perms::owner_read | fs::perms::owner_write) << key;
+  }
+  // Only the operators may publish commands; the robot is denied it before its publish-everything rule
+  // (the first matching rule decides).
+  const std::string robot = read_file(keys / "rover/permissions.xml");
+  ASSERT_NE(robot.find("<topic>*</topic>"), std::string::npos) << robot;
+  EXPECT_LT(robot.find("<deny_rule>"), robot.find("<topic>*</topic>")) << robot;
+  EXPECT_NE(read_file(keys / "alice/permissions.xml").find("<topic>rt/cairn/command</topic>"), std::string::npos);
+  EXPECT_EQ(run_to_completion({kDdsKeys.string(), keys.string()}, dir / "dds-keys-again", 30s), 2);
+  EXPECT_EQ(run_to_completion({kDdsKeys.string(), (dir / "bad").string(), "--robot", "a b"}, dir / "dds-keys-bad", 30s),
+            2);
+}
+
+TEST(DdsSecurity, OperatorStationReadsStatusAndCommandsTheSecuredRobot) {
+  REQUIRE_NAMESPACE();
+  SecuredRobot robot("dds-sec-operator");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  const auto operator_env = secure_env(robot.keys(), "operator");
+  const StationRun status =
+      run_station(robot.dir() / "status", kStationSecureConfig, 15, {"status", "--once"}, operator_env);
+  EXPECT_EQ(status.status, 0) << status.err;
+  EXPECT_NE(status.out.find("source vlp16"), std::string::npos) << status.out;
+  const StationRun command = run_station(robot.dir() / "command", kStationSecureConfig, 15,
+                                         {"command", "set-mode", "--mode", "explore", "--sender", "op"}, operator_env);
+  EXPECT_EQ(command.status, 0) << command.err;
+  const StationRun after =
+      run_station(robot.dir() / "status-after", kStationSecureConfig, 15, {"status", "--once"}, operator_env);
+  EXPECT_NE(after.out.find("mode explore"), std::string::npos) << after.out;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+
+  const auto acks = robot.sent_on("rt/cairn/command_ack");
+  ASSERT_FALSE(acks.empty());
+  EXPECT_EQ(acks.front().at("result"), 0);  // ACCEPTED
+  EXPECT_EQ(acks.front().at("mode"), "explore");
+  EXPECT_NE(command.out.find("\"explore\""), std::string::npos) << command.out;
+}
+
+TEST(DdsSecurity, UnsecuredStationSeesNothingAndItsCommandIsNotReceived) {
+  REQUIRE_NAMESPACE();
+  SecuredRobot robot("dds-sec-unsecured");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  // The robot is up and reachable for a participant that holds keys ...
+  const StationRun secured = run_station(robot.dir() / "operator-status", kStationSecureConfig, 15,
+                                         {"status", "--once"}, secure_env(robot.keys(), "operator"));
+  ASSERT_EQ(secured.status, 0) << secured.err;
+  // ... but one without security never matches it: no status, no command reader to write to.
+  const StationRun status = run_station(robot.dir() / "status", kLoopbackConfig, 4, {"status", "--once"}, {});
+  EXPECT_EQ(status.status, 3) << status.err;
+  EXPECT_EQ(status.out.find("source vlp16"), std::string::npos) << status.out;
+  const StationRun command =
+      run_station(robot.dir() / "command", kLoopbackConfig, 4, {"command", "set-mode", "--mode", "explore"}, {});
+  EXPECT_EQ(command.status, 3) << command.err;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+  EXPECT_TRUE(robot.sent_on("rt/cairn/command_ack").empty());
+  EXPECT_FALSE(robot.sent_on("rt/cairn/status").empty());
+}
+
+TEST(DdsSecurity, AuthenticatedParticipantWithoutCommandPermissionCannotCommand) {
+  REQUIRE_NAMESPACE();
+  SecuredRobot robot("dds-sec-observer");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  const auto observer_env = secure_env(robot.keys(), "observer");
+  // A valid identity: the observer is authenticated and may read.
+  const StationRun status =
+      run_station(robot.dir() / "status", kStationSecureConfig, 15, {"status", "--once"}, observer_env);
+  EXPECT_EQ(status.status, 0) << status.err;
+  EXPECT_NE(status.out.find("source vlp16"), std::string::npos) << status.out;
+  // Its own access control refuses the rt/cairn/command writer (DDS_RETCODE_NOT_ALLOWED_BY_SECURITY), so
+  // cairn-station fails before anything is written.
+  const StationRun command = run_station(robot.dir() / "command", kStationSecureConfig, 10,
+                                         {"command", "set-mode", "--mode", "explore"}, observer_env);
+  EXPECT_EQ(command.status, 1) << command.err;
+  EXPECT_NE(command.err.find("writer on rt/cairn/command failed: Not Allowed By Security"), std::string::npos)
+      << command.err;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+  EXPECT_TRUE(robot.sent_on("rt/cairn/command_ack").empty());
+}
+
+}  // namespace
+}  // namespace cairn::testing
