@@ -9,3 +9,11 @@ add_executable(cairn-map-3d map_3d_runner.cc ${CMAKE_SOURCE_DIR}/tools/cli/map_3
 target_include_directories(cairn-map-3d PRIVATE ${CMAKE_SOURCE_DIR}/tools/cli)
 target_link_libraries(cairn-map-3d PRIVATE cairn_daemon CLI11::CLI11 nlohmann_json::nlohmann_json)
 cairn_target_defaults(cairn-map-3d)
+
+# cairnd's own odometry on a lockstep replay of the same course: deterministic, equal to the offline
+# pipeline, close to the ground truth.
+cairn_add_gtest(cairnd_odometry_test SOURCES cairnd_odometry_test.cc ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc
+                LIBS cairn_daemon nlohmann_json::nlohmann_json LABELS integration)
+target_include_directories(cairnd_odometry_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
+target_compile_definitions(cairnd_odometry_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+add_dependencies(cairnd_odometry_test cairn-sim cairnd)

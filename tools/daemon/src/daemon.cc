@@ -27,6 +27,8 @@
 #include "cairn/daemon/device_source.h"
 #include "cairn/daemon/health_monitor.h"
 #include "cairn/daemon/mapping_stage.h"
+#include "cairn/daemon/sweep_odometry.h"
+#include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 #include "cairn/daemon/measurement_queue.h"
 #include "cairn/daemon/measurement_sink.h"
 #include "cairn/daemon/ouster_stage.h"
@@ -115,6 +117,16 @@ QueueOverflowPolicy to_queue_policy(OverflowPolicy p) {
   return p == OverflowPolicy::kNeverDrop ? QueueOverflowPolicy::kNeverDrop : QueueOverflowPolicy::kDropOldest;
 }
 
+OdometrySample odometry_sample(const estimation::OdometryState& state) {
+  OdometrySample o;
+  o.stamp = state.time;
+  o.T_odom_base = state.T_odom_base;
+  // nav_msgs/Odometry carries the twist in the child (base) frame.
+  o.linear_velocity_m_s = state.T_odom_base.rotation().conjugate() * state.linear_velocity_odom_m_s;
+  o.angular_velocity_rad_s = state.angular_velocity_base_rad_s;
+  return o;
+}
+
 std::filesystem::path resolve_record_path(const DaemonOptions& o) {
   if (o.record) return o.record->is_absolute() ? *o.record : o.output_dir / *o.record;
   if (o.record_dir) {
@@ -140,6 +152,8 @@ struct Pipeline {
   std::vector<std::unique_ptr<BoundedQueue>> queues;      // every queue, for health and lockstep
   std::unique_ptr<ObjectPool<LidarSweep>> sweeps;
   BoundedQueue* sweep_queue = nullptr;
+  // Fed by the measurement thread (IMU, tracks) and the mapping thread (sweeps); outlives both.
+  std::unique_ptr<SweepOdometry> odometry;
   std::vector<std::unique_ptr<StageThread>> decoders;
   std::vector<NamedStage<VelodyneStage>> velodyne_stages;
   std::vector<NamedStage<OusterStage>> ouster_stages;
@@ -230,6 +244,34 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     p.counters.push_back(std::make_unique<SourceCounters>());
   }
 
+  // Odometry: needs the lidar, the IMU and the tracks of odometry_sources() to be decoded here.
+  const std::optional<OdometrySources> odometry_in = odometry_sources(p.profile);
+  std::optional<MappingOdometry> mapping_odometry;
+  if (odometry_in && any_lidar && any_measurements) {
+    SweepOdometryOptions so;
+    so.discrete = !p.profile.odometry.continuous_time;
+    so.lio.control_points_per_sweep = p.profile.odometry.control_points_per_sweep;
+    so.lio.odometry_translation_weight = p.profile.odometry.odometry_translation_weight;
+    so.lio.odometry_rotation_weight = p.profile.odometry.odometry_rotation_weight;
+    so.wio.threaded_solver = !o.lockstep;  // lockstep: solves inline, so the result depends on input order only
+    so.wio.tracks.T_base_imu = odometry_in->imu->T_base_sensor;
+    so.base_frame = p.profile.base_frame;
+    p.odometry = std::make_unique<SweepOdometry>(so);
+    MappingOdometry mo;
+    mo.odometry = p.odometry.get();
+    mo.lidar_source_index = static_cast<std::uint32_t>(odometry_in->lidar - p.profile.sources.data());
+    const SourceOptions& lidar = *odometry_in->lidar;
+    mo.sensor_origin_in_base =
+        lidar.actuated_mount ? drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator,
+                                                                                 lidar.T_base_sensor, 0.0)
+                                   .translation()
+                             : lidar.T_base_sensor.translation();
+    if (o.write_map) mo.trajectory_path = o.output_dir / "trajectory.tum";
+    mapping_odometry = mo;
+    logger("daemon")->info("odometry: lidar '{}', IMU '{}', tracks '{}' ({})", lidar.name, odometry_in->imu->name,
+                           odometry_in->tracks->name, so.discrete ? "discrete" : "continuous-time");
+  }
+
   // Mapping stage, fed by every lidar decoder stage.
   if (any_lidar) {
     p.mapping = std::make_unique<StageThread>("mapping", rt.enabled ? rt.stage_priority - 5 : 0);
@@ -237,7 +279,8 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
                                   back_pressure ? QueueOverflowPolicy::kNeverDrop : QueueOverflowPolicy::kDropOldest,
                                   &p.mapping->wake_signal());
     auto stage = std::make_unique<MappingStage>(p.profile.mapping, *p.sweep_queue, *p.sweeps,
-                                                o.write_map ? o.output_dir / "map.ply" : std::filesystem::path());
+                                                o.write_map ? o.output_dir / "map.ply" : std::filesystem::path(),
+                                                mapping_odometry);
     p.mapping_stage = stage.get();
     if (p.dds) stage->set_observer(p.dds.get());
     p.mapping->set_stage(std::move(stage));
@@ -248,10 +291,38 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     p.measurements = std::make_unique<StageThread>("measurements", rt.enabled ? rt.stage_priority - 5 : 0);
     auto sink = std::make_unique<MeasurementSink>();
     p.measurement_sink = sink.get();
-    // The IMU samples of every source (Xsens, Ouster) go out on /imu in the source's frame.
-    if (p.dds) {
-      sink->on_imu([outlet = p.dds.get()](const std::string& source, const Stamped<ImuSample>& s) {
-        outlet->publish_imu(s.value, source, s.time);
+    // The IMU samples of every source (Xsens, Ouster) go out on /imu in the source's frame; the
+    // odometry IMU's also feed the odometry, whose state goes out on /odom and /tf.
+    const std::string odometry_imu = p.odometry ? odometry_in->imu->name : std::string();
+    const std::string odometry_tracks = p.odometry ? odometry_in->tracks->name : std::string();
+    WakeSignal* mapping_wake = p.mapping ? &p.mapping->wake_signal() : nullptr;
+    if (p.dds || p.odometry) {
+      sink->on_imu([outlet = p.dds.get(), odometry = p.odometry.get(), odometry_imu, mapping_wake,
+                    lockstep = o.lockstep](const std::string& source, const Stamped<ImuSample>& s) {
+        if (outlet != nullptr) outlet->publish_imu(s.value, source, s.time);
+        if (odometry == nullptr || source != odometry_imu) return;
+        ImuSample sample = s.value;
+        sample.receive_time = s.time;  // the host time the stage mapped it to, as the lidar points' times
+        if (!odometry->add_imu(sample)) return;
+        if (outlet != nullptr) {
+          if (const std::optional<estimation::OdometryState> state = odometry->latest()) {
+            outlet->publish_odometry(odometry_sample(*state));
+          }
+        }
+        if (mapping_wake == nullptr || !odometry->needs_registration_at(s.time)) return;
+        mapping_wake->notify();
+        if (lockstep && !odometry->wait_until_registered_through(s.time, Duration::seconds(30.0))) {
+          logger("daemon")->warn("lockstep: the mapping stage did not register a sweep within 30 s");
+        }
+      });
+    }
+    if (p.odometry) {
+      sink->on_track_encoders([odometry = p.odometry.get(), odometry_tracks](const std::string& source,
+                                                                             const Stamped<TrackEncoderSample>& s) {
+        if (source != odometry_tracks) return;
+        TrackEncoderSample sample = s.value;
+        sample.receive_time = s.time;
+        (void)odometry->add_track_encoders(sample);
       });
     }
     p.measurements->set_stage(std::move(sink));
@@ -547,7 +618,22 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
     const MappingStats m = p.mapping_stage->stats();
     j["map"] = {{"sweeps", m.sweeps}, {"points_in", m.points_in}, {"points_inserted", m.points_inserted},
                 {"voxels", m.voxels}, {"voxel_size_m", p.profile.mapping.voxel_size_m},
-                {"file", p.mapping_stage->map_written() ? "map.ply" : ""}};
+                {"file", p.mapping_stage->map_written() ? "map.ply" : ""}, {"sweeps_at_origin", m.sweeps_at_origin},
+                {"sweeps_at_odometry_pose", m.sweeps_registered}, {"sweeps_not_mapped", m.sweeps_not_mapped}};
+  }
+  if (p.odometry) {
+    const SweepOdometryStats s = p.odometry->stats();
+    const estimation::WheelInertialOdometryStats w = p.odometry->wheel_inertial_stats();
+    j["odometry"] = {
+        {"continuous_time", p.profile.odometry.continuous_time},
+        {"lidar", {{"sweeps_queued", s.sweeps_queued}, {"sweeps_registered", s.sweeps_registered},
+                   {"sweeps_forced", s.sweeps_forced}, {"sweeps_rejected", s.sweeps_rejected},
+                   {"solve_time_s", s.solve_time_s}}},
+        {"wheel_inertial", {{"initialised", w.initialised}, {"imu_samples", w.imu_samples},
+                            {"imu_rejected", w.imu_rejected}, {"track_samples", w.track_samples},
+                            {"track_rejected", w.track_rejected}, {"keyframes", w.keyframes}, {"solves", w.solves},
+                            {"rest_keyframes", w.rest_keyframes}}},
+        {"trajectory", p.mapping_stage && o.write_map ? "trajectory.tum" : ""}};
   }
   if (p.recorder_stage) {
     const RecorderStats r = p.recorder_stage->stats();
@@ -562,6 +648,8 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
     const DdsOutletStats d = p.dds->stats();
     j["dds"] = {{"sweeps_offered", d.sweeps_offered}, {"sweeps_published", d.sweeps_published},
                 {"maps_published", d.maps_published}, {"status_published", d.status_published},
+                {"odometry_published", d.odometry_published}, {"tf_published", d.tf_published},
+                {"lidar_odometry_published", d.lidar_odometry_published}, {"paths_published", d.paths_published},
                 {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
                 {"write_errors", d.write_errors}, {"camera_frames_published", d.camera_frames_published}};
   }
@@ -614,6 +702,17 @@ void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Durat
                m["points_inserted"].get<std::uint64_t>(), m["voxels"].get<std::uint64_t>(),
                m["voxel_size_m"].get<double>(),
                m["file"].get<std::string>().empty() ? "" : ", written to " + m["file"].get<std::string>());
+  }
+  if (s.contains("odometry")) {
+    const auto& l = s["odometry"]["lidar"];
+    const auto& w = s["odometry"]["wheel_inertial"];
+    fmt::print("  odometry          {} of {} sweeps registered ({:.1f} s solving), {} IMU samples, {} keyframes{}\n",
+               l["sweeps_registered"].get<std::uint64_t>(), l["sweeps_queued"].get<std::uint64_t>(),
+               l["solve_time_s"].get<double>(), w["imu_samples"].get<std::uint64_t>(),
+               w["keyframes"].get<std::uint64_t>(),
+               s["odometry"]["trajectory"].get<std::string>().empty()
+                   ? ""
+                   : ", poses written to " + s["odometry"]["trajectory"].get<std::string>());
   }
   if (s.contains("recording")) {
     const auto& r = s["recording"];

@@ -30,6 +30,7 @@
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "nav_msgs/msg/Path.h"
 #include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/PointCloud2.h"
@@ -40,6 +41,7 @@ namespace dds = cairn::idl::dds;
 namespace {
 
 constexpr Duration kIdleWait = Duration::milliseconds(20);  // also the command polling period
+constexpr std::size_t kMaxPathPoses = 10000;
 const char* const kModes[] = {"manual", "explore", "return_home", "idle", "hold"};
 
 builtin_interfaces_msg_dds__Time_ ros_time(Time t) {
@@ -114,6 +116,9 @@ struct DdsOutlet::Impl {
   void publish_tf_static();
   void handle_command(const cairn_msgs_msg_dds__Command_& c);
   void publish_odometry_now(const OdometrySample& s);
+  void publish_tf_now(const OdometrySample& s);
+  void publish_lidar_pose_now(const LidarPoseSample& s);
+  void publish_path_now(Time stamp);
   void publish_imu_now(const ImuSlot& s);
   void publish_camera_now(CameraChannel& c, const CompressedImageFrame& f);
   void count_write(const Result<void>& r, const char* topic);
@@ -126,15 +131,17 @@ struct DdsOutlet::Impl {
 
   dds::Participant participant;
   std::optional<dds::Topic> tf_static_topic, points_topic, map_topic, status_topic, command_topic, ack_topic;
-  std::optional<dds::Topic> odom_topic, imu_topic;
+  std::optional<dds::Topic> odom_topic, imu_topic, tf_topic, lidar_odom_topic, path_topic;
   std::optional<dds::Writer> tf_static_writer, points_writer, map_writer, status_writer, ack_writer;
-  std::optional<dds::Writer> odom_writer, imu_writer;  // created on the first sample
+  std::optional<dds::Writer> odom_writer, imu_writer;  // created up front when a source can feed them
+  std::optional<dds::Writer> tf_writer, lidar_odom_writer, path_writer;  // with odometry
   std::optional<dds::Reader> command_reader;
 
   LatestValueMailbox<PackedCloud> sweep_box;
   LatestValueMailbox<PackedCloud> map_box;
   LatestValueMailbox<HealthSnapshot> status_box;
   LatestValueMailbox<OdometrySample> odom_box;
+  LatestValueMailbox<LidarPoseSample> lidar_pose_box;
   LatestValueMailbox<ImuSlot> imu_box;
   std::vector<std::unique_ptr<CameraChannel>> cameras;  // mailboxes do not move
   WakeSignal wake;
@@ -145,6 +152,13 @@ struct DdsOutlet::Impl {
   Time next_map;
   // Outlet thread.
   Time next_status;
+  Time next_path;
+  double path_period_s = 0.0;
+  Rigid3d T_map_odom;  // newest correction from the lidar odometry
+  std::vector<geometry_msgs_msg_dds__PoseStamped_> path;
+  bool path_changed = false;
+  Time last_path_stamp;
+  std::uint64_t seq_tf = 0, seq_lidar_odom = 0, seq_path = 0, seq_odom = 0;
   std::string mode = "manual";
   bool paused = false;
   std::vector<std::string> field_names;
@@ -173,8 +187,8 @@ struct DdsOutlet::Impl {
   std::thread thread;
 
   std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
-      odometry_published{0}, imu_published{0}, commands_received{0}, acks_published{0}, write_errors{0},
-      camera_frames_published{0};
+      odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, imu_published{0},
+      commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
@@ -213,6 +227,22 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
     command_reader.emplace(*command_topic, dds::default_profile());
     ack_topic.emplace(participant, "rt/cairn/command_ack", cairn_msgs_msg_dds__CommandAck__desc);
     ack_writer.emplace(*ack_topic, dds::default_profile());
+  }
+  if (odometry_sources(profile)) {
+    odom_topic.emplace(participant, "rt/odom", nav_msgs_msg_dds__Odometry__desc);
+    odom_writer.emplace(*odom_topic, dds::default_profile());
+    tf_topic.emplace(participant, "rt/tf", tf2_msgs_msg_dds__TFMessage__desc);
+    dds::QosSettings tf_qos = dds::default_profile();
+    tf_qos.depth = 100;  // tf listeners buffer; a burst at IMU rate must not overwrite unread samples
+    tf_writer.emplace(*tf_topic, tf_qos);
+    lidar_odom_topic.emplace(participant, "rt/odom/lidar", nav_msgs_msg_dds__Odometry__desc);
+    lidar_odom_writer.emplace(*lidar_odom_topic, dds::default_profile());
+    path_period_s = profile.odometry.path_period_s;
+    if (path_period_s > 0.0) {
+      path_topic.emplace(participant, "rt/path", nav_msgs_msg_dds__Path__desc);
+      path_writer.emplace(*path_topic, dds::latched_profile(1));
+      path.reserve(kMaxPathPoses + 1);
+    }
   }
   // Created up front when a source can give IMU samples, so a subscriber has matched before the first one.
   if (std::any_of(profile.sources.begin(), profile.sources.end(), [](const SourceOptions& s) {
@@ -429,7 +459,102 @@ void DdsOutlet::Impl::publish_odometry_now(const OdometrySample& s) {
   msg.twist.twist.angular = {s.angular_velocity_rad_s.x(), s.angular_velocity_rad_s.y(), s.angular_velocity_rad_s.z()};
   std::copy(s.twist_covariance.begin(), s.twist_covariance.end(), msg.twist.covariance);
   count_write(odom_writer->write(msg), "rt/odom");
+  ++seq_odom;
   odometry_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    const Eigen::Quaterniond& q = s.T_odom_base.rotation();
+    const Eigen::Vector3d& p = s.T_odom_base.translation();
+    log_line({{"topic", "rt/odom"}, {"seq", seq_odom}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"frame_id", kOdom}, {"child_frame_id", base_frame},
+              {"position", {p.x(), p.y(), p.z()}}, {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+              {"linear", {s.linear_velocity_m_s.x(), s.linear_velocity_m_s.y(), s.linear_velocity_m_s.z()}},
+              {"angular", {s.angular_velocity_rad_s.x(), s.angular_velocity_rad_s.y(), s.angular_velocity_rad_s.z()}}});
+  }
+  if (tf_writer) publish_tf_now(s);
+}
+
+void DdsOutlet::Impl::publish_tf_now(const OdometrySample& s) {
+  static const std::string kMap = "map";
+  static const std::string kOdom = "odom";
+  geometry_msgs_msg_dds__TransformStamped_ transforms[2]{};
+  const auto stamp = ros_time(s.stamp);
+  const auto set = [&stamp](geometry_msgs_msg_dds__TransformStamped_& t, const std::string& parent,
+                            const std::string& child, const Rigid3d& T) {
+    t.header.stamp = stamp;
+    t.header.frame_id = dds::string_view_of(parent);
+    t.child_frame_id = dds::string_view_of(child);
+    t.transform.translation = {T.translation().x(), T.translation().y(), T.translation().z()};
+    const Eigen::Quaterniond& q = T.rotation();
+    t.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
+  };
+  set(transforms[0], kMap, kOdom, T_map_odom);
+  set(transforms[1], kOdom, base_frame, s.T_odom_base);
+  tf2_msgs_msg_dds__TFMessage_ msg{};
+  dds::point_at(msg.transforms, transforms, 2);
+  count_write(tf_writer->write(msg), "rt/tf");
+  ++seq_tf;
+  tf_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    const auto json_of = [](const Rigid3d& T) {
+      const Eigen::Quaterniond& q = T.rotation();
+      return nlohmann::json{{"translation", {T.translation().x(), T.translation().y(), T.translation().z()}},
+                            {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+    };
+    log_line({{"topic", "rt/tf"}, {"seq", seq_tf}, {"stamp_sec", stamp.sec}, {"stamp_nanosec", stamp.nanosec},
+              {"map_odom", json_of(T_map_odom)}, {"odom_base", json_of(s.T_odom_base)}});
+  }
+}
+
+void DdsOutlet::Impl::publish_lidar_pose_now(const LidarPoseSample& s) {
+  static const std::string kMap = "map";
+  if (s.T_map_odom) T_map_odom = *s.T_map_odom;
+  nav_msgs_msg_dds__Odometry_ msg{};
+  msg.header.stamp = ros_time(s.stamp);
+  msg.header.frame_id = dds::string_view_of(kMap);
+  msg.child_frame_id = dds::string_view_of(base_frame);
+  set_pose(msg.pose.pose, s.T_map_base);
+  count_write(lidar_odom_writer->write(msg), "rt/odom/lidar");
+  ++seq_lidar_odom;
+  lidar_odometry_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    const Eigen::Quaterniond& q = s.T_map_base.rotation();
+    const Eigen::Vector3d& p = s.T_map_base.translation();
+    log_line({{"topic", "rt/odom/lidar"}, {"seq", seq_lidar_odom}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"position", {p.x(), p.y(), p.z()}},
+              {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+  }
+  if (!path_writer) return;
+  if (path.size() >= kMaxPathPoses) {
+    // Keep the start and the recent half at full rate; thin the older half to every other pose.
+    std::size_t out = 0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      if (i >= path.size() / 2 || i % 2 == 0) path[out++] = path[i];
+    }
+    path.resize(out);
+  }
+  geometry_msgs_msg_dds__PoseStamped_& pose = path.emplace_back();
+  pose.header.stamp = msg.header.stamp;
+  pose.header.frame_id = dds::string_view_of(kMap);
+  set_pose(pose.pose, s.T_map_base);
+  last_path_stamp = s.stamp;
+  path_changed = true;
+}
+
+void DdsOutlet::Impl::publish_path_now(Time stamp) {
+  static const std::string kMap = "map";
+  nav_msgs_msg_dds__Path_ msg{};
+  msg.header.stamp = ros_time(stamp);
+  msg.header.frame_id = dds::string_view_of(kMap);
+  dds::point_at(msg.poses, path.data(), path.size());
+  count_write(path_writer->write(msg), "rt/path");
+  ++seq_path;
+  paths_published.fetch_add(1, std::memory_order_relaxed);
+  path_changed = false;
+  if (log.is_open()) {
+    const auto& last = path.back().pose.position;
+    log_line({{"topic", "rt/path"}, {"seq", seq_path}, {"poses", path.size()},
+              {"last_position", {last.x, last.y, last.z}}});
+  }
 }
 
 void DdsOutlet::Impl::publish_imu_now(const ImuSlot& s) {
@@ -497,6 +622,15 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
   if (const PackedCloud* c = map_box.take()) {
     publish_cloud(*c, *map_writer, map_fields, kMapPointStep, "rt/map/points", seq_map);
     maps_published.fetch_add(1, std::memory_order_relaxed);
+    did = true;
+  }
+  if (const LidarPoseSample* l = lidar_pose_box.take()) {
+    if (lidar_odom_writer) publish_lidar_pose_now(*l);
+    did = true;
+  }
+  if (path_writer && path_changed && now >= next_path) {
+    publish_path_now(last_path_stamp);
+    next_path = now + Duration::seconds(path_period_s);
     did = true;
   }
   if (const OdometrySample* o = odom_box.take()) {
@@ -589,7 +723,16 @@ void DdsOutlet::stop() {
   impl_->thread.join();
 }
 
-void DdsOutlet::on_sweep(const LidarSweep& sweep) {
+void DdsOutlet::on_lidar_pose(Time stamp, const Rigid3d& T_map_base, const std::optional<Rigid3d>& T_map_odom) {
+  LidarPoseSample& slot = impl_->lidar_pose_box.write_slot();
+  slot.stamp = stamp;
+  slot.T_map_base = T_map_base;
+  slot.T_map_odom = T_map_odom;
+  impl_->lidar_pose_box.publish();
+  impl_->wake.notify();
+}
+
+void DdsOutlet::on_sweep(const PointCloud& sweep) {
   Impl& m = *impl_;
   m.sweeps_offered.fetch_add(1, std::memory_order_relaxed);
   const Time now = monotonic_now();
@@ -598,11 +741,11 @@ void DdsOutlet::on_sweep(const LidarSweep& sweep) {
     m.next_points = now + Duration::seconds(1.0 / m.options.points_max_rate_hz);
   }
   PackedCloud& slot = m.sweep_box.write_slot();
-  slot.stamp = sweep.cloud.frame_time;
+  slot.stamp = sweep.frame_time;
   slot.offered = now;
-  slot.frame_id = sweep.cloud.frame_id;
-  slot.width = static_cast<std::uint32_t>(sweep.cloud.size());
-  pack_sweep(sweep.cloud, slot.bytes);
+  slot.frame_id = sweep.frame_id;
+  slot.width = static_cast<std::uint32_t>(sweep.size());
+  pack_sweep(sweep, slot.bytes);
   m.sweep_box.publish();
   m.wake.notify();
 }
@@ -675,10 +818,21 @@ StageMetrics& DdsOutlet::metrics() { return impl_->metrics; }
 
 DdsOutletStats DdsOutlet::stats() const {
   const Impl& m = *impl_;
-  return DdsOutletStats{m.sweeps_published.load(), m.sweeps_offered.load(),    m.maps_published.load(),
-                        m.status_published.load(), m.odometry_published.load(), m.imu_published.load(),
-                        m.commands_received.load(), m.acks_published.load(),   m.write_errors.load(),
-                        m.camera_frames_published.load()};
+  DdsOutletStats s;
+  s.sweeps_published = m.sweeps_published.load();
+  s.sweeps_offered = m.sweeps_offered.load();
+  s.maps_published = m.maps_published.load();
+  s.status_published = m.status_published.load();
+  s.odometry_published = m.odometry_published.load();
+  s.tf_published = m.tf_published.load();
+  s.lidar_odometry_published = m.lidar_odometry_published.load();
+  s.paths_published = m.paths_published.load();
+  s.imu_published = m.imu_published.load();
+  s.commands_received = m.commands_received.load();
+  s.acks_published = m.acks_published.load();
+  s.write_errors = m.write_errors.load();
+  s.camera_frames_published = m.camera_frames_published.load();
+  return s;
 }
 
 }  // namespace cairn::daemon

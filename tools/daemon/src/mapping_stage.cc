@@ -1,7 +1,10 @@
 #include "cairn/daemon/mapping_stage.h"
+
 #include <limits>
+#include <stdexcept>
 
 #include "cairn/core/logging.h"
+#include "cairn/mapping/evaluation/tum_trajectory.h"
 #include "cairn/mapping/point_cloud_ply.h"
 
 namespace cairn::daemon {
@@ -15,40 +18,110 @@ mapping::VoxelAccumulatorOptions accumulator_options(const MappingOptions& optio
   o.max_range_m = std::numeric_limits<double>::infinity();
   return o;
 }
+
+bool is_identity(const Rigid3d& T) {
+  return T.translation().isZero(0.0) && T.rotation().coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0);
+}
 }  // namespace
 
 MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, ObjectPool<LidarSweep>& sweeps,
-                           std::filesystem::path map_path)
-    : input_(input), sweeps_(sweeps), map_path_(std::move(map_path)), accumulator_(accumulator_options(options)) {
+                           std::filesystem::path map_path, std::optional<MappingOdometry> odometry)
+    : input_(input),
+      sweeps_(sweeps),
+      map_path_(std::move(map_path)),
+      odometry_(std::move(odometry)),
+      accumulator_(accumulator_options(options)) {
   accumulator_.reserve(1 << 20);
+  if (odometry_ && !odometry_->trajectory_path.empty()) {
+    trajectory_.open(odometry_->trajectory_path, std::ios::out | std::ios::trunc);
+    if (!trajectory_) throw std::runtime_error("cannot write the trajectory " + odometry_->trajectory_path.string());
+  }
 }
 
 bool MappingStage::poll_once(StageMetrics& metrics) {
   const auto handle = input_.pop();
-  if (!handle) return false;
   const Time popped = monotonic_now();
+  const auto on_registered = [this, popped](const RegisteredSweep& r) { map_registered(r, popped); };
+  if (!handle) {
+    // Woken by the measurement thread: the IMU now covers a queued sweep.
+    if (!odometry_ || odometry_->odometry->pending() == 0) return false;
+    const std::size_t registered = odometry_->odometry->register_ready(false, on_registered);
+    if (registered > 0) metrics.processing_latency.record(monotonic_now() - popped);
+    return registered > 0;
+  }
   LidarSweep& sweep = sweeps_[*handle];
   metrics.handover_latency.record(popped - sweep.enqueue_time);
-  // Base fixed at the map origin until odometry provides T_map_base (see header).
-  const mapping::VoxelInsertCounts counts = accumulator_.insert(sweep.cloud, sweep.T_base_sensor);
   sweeps_count_.fetch_add(1, std::memory_order_relaxed);
   points_in_.fetch_add(sweep.cloud.size(), std::memory_order_relaxed);
-  points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
-  points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
-  voxels_.store(accumulator_.size(), std::memory_order_relaxed);
-  if (observer_ != nullptr) {
-    last_frame_time_ = sweep.cloud.frame_time;
-    observer_->on_sweep(sweep);
-    if (observer_->map_wanted(popped)) observer_->on_map(accumulator_, last_frame_time_);
+  if (!odometry_) {
+    map_at_origin(sweep, popped);
+  } else if (sweep.source_index != odometry_->lidar_source_index) {
+    sweeps_not_mapped_.fetch_add(1, std::memory_order_relaxed);
+    if (observer_ != nullptr) observer_->on_sweep(sweep.cloud);
+  } else if (!odometry_->odometry->latest()) {
+    map_at_origin(sweep, popped);  // the odometry has not started (no IMU data yet)
+  } else if (is_identity(sweep.T_base_sensor)) {
+    odometry_->odometry->queue_sweep(sweep.cloud, odometry_->sensor_origin_in_base);
+  } else {
+    in_base_.clear();
+    in_base_.reserve(sweep.cloud.size());
+    in_base_.frame_time = sweep.cloud.frame_time;
+    in_base_.frame_id = sweep.cloud.frame_id;
+    const Eigen::Matrix3f R = sweep.T_base_sensor.rotation().toRotationMatrix().cast<float>();
+    const Eigen::Vector3f t = sweep.T_base_sensor.translation().cast<float>();
+    const auto& pos = sweep.cloud.positions();
+    for (std::size_t i = 0; i < pos.size(); ++i) {
+      in_base_.push_back(R * pos[i] + t, sweep.cloud.time_offsets_ns()[i], sweep.cloud.intensities()[i],
+                         sweep.cloud.rings()[i]);
+    }
+    odometry_->odometry->queue_sweep(in_base_, odometry_->sensor_origin_in_base);
   }
   sweeps_.release(*handle);
+  // Before completing: a lockstep drain then includes the registration.
+  if (odometry_) odometry_->odometry->register_ready(false, on_registered);
   input_.complete();
   metrics.processed.fetch_add(1, std::memory_order_relaxed);
   metrics.processing_latency.record(monotonic_now() - popped);
   return true;
 }
 
+void MappingStage::map_at_origin(const LidarSweep& sweep, Time now) {
+  const mapping::VoxelInsertCounts counts = accumulator_.insert(sweep.cloud, sweep.T_base_sensor);
+  sweeps_at_origin_.fetch_add(1, std::memory_order_relaxed);
+  points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
+  points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
+  voxels_.store(accumulator_.size(), std::memory_order_relaxed);
+  last_frame_time_ = sweep.cloud.frame_time;
+  if (observer_ != nullptr) observer_->on_sweep(sweep.cloud);
+  offer_map(now);
+}
+
+void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
+  const mapping::VoxelInsertCounts counts = accumulator_.insert(r.compensated, r.result.T_local_base);
+  sweeps_registered_.fetch_add(1, std::memory_order_relaxed);
+  points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
+  points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
+  voxels_.store(accumulator_.size(), std::memory_order_relaxed);
+  last_frame_time_ = r.result.time;
+  if (trajectory_.is_open()) {
+    trajectory_ << mapping::format_tum_trajectory({{r.result.time, r.result.T_local_base}});
+    trajectory_.flush();  // a killed daemon keeps every pose written so far
+  }
+  if (observer_ != nullptr) {
+    observer_->on_sweep(r.compensated);
+    observer_->on_lidar_pose(r.result.time, r.result.T_local_base, r.T_local_odom);
+  }
+  offer_map(now);
+}
+
+void MappingStage::offer_map(Time now) {
+  if (observer_ != nullptr && observer_->map_wanted(now)) observer_->on_map(accumulator_, last_frame_time_);
+}
+
 void MappingStage::finish() {
+  if (odometry_) {
+    odometry_->odometry->register_ready(true, [this](const RegisteredSweep& r) { map_registered(r, monotonic_now()); });
+  }
   memory_bytes_.store(accumulator_.stats().memory_bytes, std::memory_order_relaxed);
   if (observer_ != nullptr && accumulator_.size() > 0) observer_->on_map(accumulator_, last_frame_time_);  // final map
   if (map_path_.empty()) return;
@@ -62,8 +135,17 @@ void MappingStage::finish() {
 }
 
 MappingStats MappingStage::stats() const {
-  return MappingStats{sweeps_count_.load(), points_in_.load(), points_inserted_.load(), points_rejected_.load(),
-                      voxels_.load(), memory_bytes_.load()};
+  MappingStats s;
+  s.sweeps = sweeps_count_.load();
+  s.points_in = points_in_.load();
+  s.points_inserted = points_inserted_.load();
+  s.points_rejected = points_rejected_.load();
+  s.voxels = voxels_.load();
+  s.memory_bytes = memory_bytes_.load();
+  s.sweeps_at_origin = sweeps_at_origin_.load();
+  s.sweeps_registered = sweeps_registered_.load();
+  s.sweeps_not_mapped = sweeps_not_mapped_.load();
+  return s;
 }
 
 }  // namespace cairn::daemon

@@ -581,6 +581,17 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     m.max_points = map->optional<std::uint32_t>("max_points", m.max_points, {1, 4000000000U});
   }
 
+  if (std::optional<ConfigMap> map = root.optional_map("odometry")) {
+    OdometryOptions& o = profile.odometry;
+    o.enabled = map->optional<bool>("enabled", o.enabled);
+    o.continuous_time = map->optional<bool>("continuous_time", o.continuous_time);
+    o.control_points_per_sweep = map->optional<std::int32_t>("control_points_per_sweep", o.control_points_per_sweep, {1, 16});
+    o.odometry_translation_weight =
+        map->optional<double>("odometry_translation_weight", o.odometry_translation_weight, {0.0, 1e6});
+    o.odometry_rotation_weight = map->optional<double>("odometry_rotation_weight", o.odometry_rotation_weight, {0.0, 1e6});
+    o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});
+  }
+
   if (std::optional<ConfigMap> map = root.optional_map("dds")) {
     DdsOptions& d = profile.dds;
     d.enabled = map->optional<bool>("enabled", d.enabled);
@@ -611,6 +622,19 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     }
   }
   return profile;
+}
+
+std::optional<OdometrySources> odometry_sources(const RobotProfile& profile) {
+  if (!profile.odometry.enabled) return std::nullopt;
+  OdometrySources o;
+  for (const SourceOptions& s : profile.sources) {
+    const bool lidar = is_velodyne(s.device) || (s.device == DeviceKind::kOuster && s.ouster.has_value());
+    if (lidar && o.lidar == nullptr) o.lidar = &s;
+    if (s.device == DeviceKind::kXsensMti && o.imu == nullptr) o.imu = &s;
+    if (s.device == DeviceKind::kCanopenTrackEncoders && o.tracks == nullptr) o.tracks = &s;
+  }
+  if (o.lidar == nullptr || o.imu == nullptr || o.tracks == nullptr) return std::nullopt;
+  return o;
 }
 
 const char* to_string(DeviceKind kind) {

@@ -13,6 +13,7 @@
 #include "cairn/core/mcap_reader.h"
 #include "cairn/core/point_cloud.h"
 #include "cairn/daemon/raw_stream_table.h"
+#include "cairn/daemon/sweep_odometry.h"
 #include "cairn/drivers/can/track_encoder_decoder.h"
 #include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 #include "cairn/drivers/velodyne/actuator_angle_model.h"
@@ -30,8 +31,6 @@ namespace cairn::daemon {
 namespace {
 
 constexpr std::size_t kVelodyneDataBytes = 1206;
-constexpr std::size_t kMaxPendingSweeps = 3;            // register anyway when the IMU lags this far
-constexpr std::int64_t kMapPoseBucketNs = 2'000'000;   // map points share the pose of their 2 ms bucket
 
 const SourceOptions* first_source(const RobotProfile& profile, bool (*match)(const SourceOptions&)) {
   for (const SourceOptions& s : profile.sources) {
@@ -55,13 +54,6 @@ drivers::TrackEncoderConfig track_config(const SourceOptions& source) {
   return drivers::make_canopen_tpdo_config(drivers::CanopenTpdoPreset{});
 }
 
-struct PendingSweep {
-  Time start;
-  Time end;
-  std::vector<Eigen::Vector3f> points;
-  std::vector<std::int64_t> offsets_ns;
-};
-
 enum class Role : std::uint8_t { kNone, kLidar, kImu, kTracks };
 
 class Mapper final : public drivers::XbusFrameSink {
@@ -70,8 +62,7 @@ class Mapper final : public drivers::XbusFrameSink {
          const RobotProfile& profile, const RecordingMapper3dOptions& options)
       : options_(options),
         lidar_(lidar),
-        wio_(wio_options(options, imu)),
-        lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }),
+        odometry_(odometry_options(options, imu)),
         decoder_(drivers::VelodyneCalibration::builtin(velodyne_model(lidar.device)), velodyne_decoder_options(lidar)),
         unwrap_(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
         assembler_(actuated_sweep_options(lidar)),
@@ -109,7 +100,7 @@ class Mapper final : public drivers::XbusFrameSink {
         2.0 * std::numbers::pi * lidar_.actuated_mount->nominal_rate_hz * (packet_time - *angle_start_).to_seconds();
     (void)angles_.add_encoder_sample(packet_time, angle);
     assembler_.add_packet(packet_time, points_, angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
-      queue_sweep(c);
+      odometry_.queue_sweep(c, sensor_origin_);
     });
     drain(false);
   }
@@ -126,12 +117,14 @@ class Mapper final : public drivers::XbusFrameSink {
       ++result_.decode_errors;
       return;
     }
-    if (*sample && wio_.add_track_encoders(**sample)) ++result_.track_samples;
+    if (*sample && odometry_.add_track_encoders(**sample)) ++result_.track_samples;
   }
 
   void finish() {
     parser_.finish(*this);
-    assembler_.flush(angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) { queue_sweep(c); });
+    assembler_.flush(angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
+      odometry_.queue_sweep(c, sensor_origin_);
+    });
     drain(true);
   }
 
@@ -154,98 +147,46 @@ class Mapper final : public drivers::XbusFrameSink {
     (void)drivers::decode_xsens_mtdata2(frame.payload, message_);
     const std::optional<ImuSample> sample = drivers::to_imu_sample(message_, imu_receive_time_, &sample_time_);
     if (!sample) return;
-    if (wio_.add_imu(*sample)) {
+    if (odometry_.add_imu(*sample)) {
       ++result_.imu_samples;
       // Poses only once the WIO is initialised: before, neither estimator knows the motion.
-      if (options_.poses_at_imu_rate && wio_.latest()) imu_times_.push_back(sample->receive_time);
+      if (options_.poses_at_imu_rate && odometry_.latest()) imu_times_.push_back(sample->receive_time);
     }
   }
   void on_rejection(const drivers::XbusRejection&) override { ++result_.decode_errors; }
 
  private:
-  static estimation::WheelInertialOdometryOptions wio_options(const RecordingMapper3dOptions& o,
-                                                              const SourceOptions& imu) {
-    estimation::WheelInertialOdometryOptions w = o.wio;
-    w.threaded_solver = false;
-    w.tracks.T_base_imu = imu.T_base_sensor;
+  static SweepOdometryOptions odometry_options(const RecordingMapper3dOptions& o, const SourceOptions& imu) {
+    SweepOdometryOptions w;
+    w.lio = o.lio;
+    w.wio = o.wio;
+    w.discrete = o.discrete;
+    w.wio.threaded_solver = false;
+    w.wio.tracks.T_base_imu = imu.T_base_sensor;
     return w;
   }
-  static estimation::LidarInertialOdometryOptions lio_options(const RecordingMapper3dOptions& o) {
-    estimation::LidarInertialOdometryOptions l = o.lio;
-    l.continuous_time = !o.discrete;
-    return l;
-  }
 
-  void queue_sweep(const PointCloud& cloud) {
-    if (cloud.size() == 0) return;
-    PendingSweep s;
-    s.start = cloud.frame_time;
-    s.points = cloud.positions();
-    s.offsets_ns = cloud.time_offsets_ns();
-    const std::int64_t last = *std::max_element(s.offsets_ns.begin(), s.offsets_ns.end());
-    if (last <= 0) return;  // a single instant: nothing to register over
-    s.end = s.start + Duration::nanoseconds(last);
-    pending_.push_back(std::move(s));
-  }
-
-  // Registers queued sweeps once the WIO covers their end (or unconditionally at the end).
   void drain(bool force) {
-    while (!pending_.empty()) {
-      const std::optional<estimation::OdometryState> latest = wio_.latest();
-      const bool covered = latest && latest->time >= pending_.front().end;
-      if (!force && !covered && pending_.size() <= kMaxPendingSweeps) return;
-      register_sweep(pending_.front());
-      pending_.pop_front();
-    }
+    odometry_.register_ready(force, [this](const RegisteredSweep& r) { record(r); });
   }
 
-  void register_sweep(const PendingSweep& s) {
+  void record(const RegisteredSweep& r) {
     ++result_.sweeps;
-    estimation::LidarSweepInput in;
-    in.start_time = s.start;
-    in.end_time = s.end;
-    in.points_in_base = s.points;
-    in.time_offsets_ns = s.offsets_ns;
-    in.sensor_origin_in_base = sensor_origin_;
-    const Result<estimation::LidarOdometryResult> r = lio_.add_sweep(in);
-    if (!r) {
-      ++result_.decode_errors;
-      return;
-    }
-    if (r->registered) ++result_.registered_sweeps;
-    result_.solve_time_s += r->solve_time_s;
-    result_.sweep_poses.push_back({r->time, r->T_local_base});
-    while (!imu_times_.empty() && imu_times_.front() <= r->time) {
-      if (const auto pose = lio_.pose_at(imu_times_.front())) result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
+    if (r.result.registered) ++result_.registered_sweeps;
+    result_.solve_time_s += r.result.solve_time_s;
+    result_.sweep_poses.push_back({r.result.time, r.result.T_local_base});
+    while (!imu_times_.empty() && imu_times_.front() <= r.result.time) {
+      if (const auto pose = odometry_.lidar_pose_at(imu_times_.front())) {
+        result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
+      }
       imu_times_.pop_front();
     }
-    if (map_) insert_into_map(s, r->T_local_base);
-  }
-
-  // Each point placed at its own time by the LIO trajectory, expressed in the base frame at the sweep end.
-  void insert_into_map(const PendingSweep& s, const Rigid3d& T_local_end) {
-    const Rigid3d T_end_local = T_local_end.inverse();
-    cloud_.clear();
-    cloud_.reserve(s.points.size());
-    cloud_.frame_time = s.end;
-    std::int64_t bucket = -1;
-    Rigid3d T_end_point;
-    for (std::size_t i = 0; i < s.points.size(); ++i) {
-      const std::int64_t b = s.offsets_ns[i] / kMapPoseBucketNs;
-      if (b != bucket) {
-        bucket = b;
-        const auto pose = lio_.pose_at(s.start + Duration::nanoseconds(b * kMapPoseBucketNs));
-        T_end_point = pose ? T_end_local * *pose : Rigid3d();
-      }
-      cloud_.push_back(T_end_point * s.points[i], 0, 0.0F, 0);
-    }
-    map_->insert(cloud_, T_local_end);
+    if (map_) map_->insert(r.compensated, r.result.T_local_base);
   }
 
   const RecordingMapper3dOptions& options_;
   const SourceOptions& lidar_;
-  estimation::WheelInertialOdometry wio_;
-  estimation::LidarInertialOdometry lio_;
+  SweepOdometry odometry_;
   drivers::VelodynePacketDecoder decoder_;
   drivers::VelodyneTimeReconstructor unwrap_;
   DeviceClockModel clock_;
@@ -259,10 +200,8 @@ class Mapper final : public drivers::XbusFrameSink {
   Time imu_receive_time_;
   drivers::TrackEncoderDecoder tracks_;
   Eigen::Vector3d sensor_origin_;
-  std::deque<PendingSweep> pending_;
   std::deque<Time> imu_times_;
   std::unique_ptr<mapping::VoxelPointCloudAccumulator> map_;
-  PointCloud cloud_;
   RecordingMapper3dResult result_;
 };
 

@@ -9,10 +9,20 @@
 // Topics (ROS names; QoS):
 //   /tf_static          tf2_msgs/TFMessage        RELIABLE, TRANSIENT_LOCAL, depth 1: base_frame -> each
 //                                                 source's frame (the source name), from the profile mounts
-//   /points             sensor_msgs/PointCloud2   BEST_EFFORT depth 5: each sweep, sensor frame,
-//                                                 layout in point_cloud2_layout.h
+//   /points             sensor_msgs/PointCloud2   BEST_EFFORT depth 5: each sweep, sensor frame (with
+//                                                 odometry: motion-compensated, base frame at the sweep
+//                                                 end), layout in point_cloud2_layout.h
 //   /map/points         sensor_msgs/PointCloud2   RELIABLE, TRANSIENT_LOCAL, depth 1: voxel map, frame "map"
-//   /odom               nav_msgs/Odometry         RELIABLE depth 10 (publish_odometry; odometry issue)
+//   /odom               nav_msgs/Odometry         RELIABLE depth 10: the wheel-inertial odometry at IMU rate
+//                                                 (publish_odometry), frame "odom", child base_frame
+//   /tf                 tf2_msgs/TFMessage        RELIABLE depth 100, with every /odom sample: map -> odom
+//                                                 (the newest lidar correction; identity before the first)
+//                                                 and odom -> base_frame
+//   /odom/lidar         nav_msgs/Odometry         RELIABLE depth 10: each registered sweep's pose, frame
+//                                                 "map", child base_frame (on_lidar_pose)
+//   /path               nav_msgs/Path             RELIABLE, TRANSIENT_LOCAL depth 1: every lidar pose so far,
+//                                                 frame "map", at most every odometry.path_period_s (the
+//                                                 oldest half is thinned out past 10 000 poses)
 //   /imu                sensor_msgs/Imu           BEST_EFFORT depth 5 (publish_imu)
 //   /cairn/status       cairn_msgs/Status         RELIABLE depth 10, every DdsOptions::status_period_s
 //   /cairn/command      cairn_msgs/Command        subscribed, RELIABLE depth 10
@@ -59,12 +69,21 @@ struct OdometrySample {
   std::array<double, 36> twist_covariance{};
 };
 
+struct LidarPoseSample {
+  Time stamp;
+  Rigid3d T_map_base;
+  std::optional<Rigid3d> T_map_odom;
+};
+
 struct DdsOutletStats {
   std::uint64_t sweeps_published = 0;
   std::uint64_t sweeps_offered = 0;
   std::uint64_t maps_published = 0;
   std::uint64_t status_published = 0;
   std::uint64_t odometry_published = 0;
+  std::uint64_t tf_published = 0;
+  std::uint64_t lidar_odometry_published = 0;
+  std::uint64_t paths_published = 0;
   std::uint64_t imu_published = 0;
   std::uint64_t commands_received = 0;
   std::uint64_t acks_published = 0;
@@ -86,9 +105,10 @@ class DdsOutlet final : public CloudObserver, public CameraImageSink {
   void stop();
 
   // CloudObserver (mapping thread).
-  void on_sweep(const LidarSweep& sweep) override;
+  void on_sweep(const PointCloud& sweep) override;
   bool map_wanted(Time now) override;
   void on_map(const mapping::VoxelPointCloudAccumulator& map, Time stamp) override;
+  void on_lidar_pose(Time stamp, const Rigid3d& T_map_base, const std::optional<Rigid3d>& T_map_odom) override;
 
   // One producer thread each; never block.
   void offer_status(const HealthSnapshot& snapshot);  // supervisor thread

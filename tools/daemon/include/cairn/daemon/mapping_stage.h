@@ -1,13 +1,25 @@
 #pragma once
-// Builds the map from lidar sweeps. Until odometry exists (estimation issue) the robot base is taken
-// as fixed at the map origin, so this is exact for a static sensor (the bundled demo, a parked robot)
-// and a raw accumulation otherwise. Writes `map.ply` (binary PLY, one point per voxel) on finish().
+// Builds the map from lidar sweeps. Writes `map.ply` (binary PLY, one point per voxel) on finish().
+//
+// Without odometry (the profile has none, or it has not started yet: no IMU data so far) the robot base
+// is taken as fixed at the map origin, which is exact for a static sensor (the bundled demo, a parked
+// robot) and a raw accumulation otherwise.
+//
+// With odometry (sweep_odometry.h), the odometry lidar's sweeps are handed to it in the base frame and,
+// once registered, inserted motion-compensated at their lidar-inertial pose; the observer gets the
+// compensated sweep (base frame at the sweep end) and the pose. Other lidars' sweeps are then only
+// published, not mapped. The stage also runs when the measurement thread signals that the IMU now
+// covers a queued sweep (SweepOdometry::needs_registration_at), so registration does not wait for the
+// next sweep (in lockstep replay the measurement thread then waits for that registration, see
+// SweepOdometry::wait_until_registered_through, so the result depends only on the input order).
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "cairn/core/bounded_queue.h"
 #include "cairn/core/object_pool.h"
@@ -15,6 +27,7 @@
 #include "cairn/daemon/lidar_sweep.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage.h"
+#include "cairn/daemon/sweep_odometry.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
 
 namespace cairn::daemon {
@@ -26,13 +39,25 @@ struct MappingStats {
   std::uint64_t points_rejected = 0;
   std::uint64_t voxels = 0;
   std::uint64_t memory_bytes = 0;
+  std::uint64_t sweeps_at_origin = 0;      // mapped with the base at the origin (no odometry yet)
+  std::uint64_t sweeps_registered = 0;     // mapped at their lidar-inertial pose
+  std::uint64_t sweeps_not_mapped = 0;     // other lidars' sweeps while odometry runs
+};
+
+// What the stage does with odometry; absent: none.
+struct MappingOdometry {
+  SweepOdometry* odometry = nullptr;        // not owned
+  std::uint32_t lidar_source_index = 0;     // LidarSweep::source_index of the odometry lidar
+  Eigen::Vector3d sensor_origin_in_base = Eigen::Vector3d::Zero();  // the lidar's origin (static part)
+  std::filesystem::path trajectory_path;    // empty: none; else one TUM line per registered sweep
 };
 
 class MappingStage : public Stage {
  public:
-  // `map_path` empty: no file is written.
+  // `map_path` empty: no file is written. Throws std::runtime_error when the trajectory file cannot be
+  // created.
   MappingStage(const MappingOptions& options, BoundedQueue& input, ObjectPool<LidarSweep>& sweeps,
-               std::filesystem::path map_path);
+               std::filesystem::path map_path, std::optional<MappingOdometry> odometry = std::nullopt);
 
   bool poll_once(StageMetrics& metrics) override;
   void finish() override;
@@ -44,9 +69,15 @@ class MappingStage : public Stage {
   bool map_written() const { return map_written_.load(); }
 
  private:
+  void map_at_origin(const LidarSweep& sweep, Time now);
+  void map_registered(const RegisteredSweep& r, Time now);
+  void offer_map(Time now);
+
   BoundedQueue& input_;
   ObjectPool<LidarSweep>& sweeps_;
   std::filesystem::path map_path_;
+  std::optional<MappingOdometry> odometry_;
+  std::ofstream trajectory_;
   mapping::VoxelPointCloudAccumulator accumulator_;
   std::atomic<std::uint64_t> sweeps_count_{0};
   std::atomic<std::uint64_t> points_in_{0};
@@ -54,9 +85,13 @@ class MappingStage : public Stage {
   std::atomic<std::uint64_t> points_rejected_{0};
   std::atomic<std::uint64_t> voxels_{0};
   std::atomic<std::uint64_t> memory_bytes_{0};
+  std::atomic<std::uint64_t> sweeps_at_origin_{0};
+  std::atomic<std::uint64_t> sweeps_registered_{0};
+  std::atomic<std::uint64_t> sweeps_not_mapped_{0};
   std::atomic<bool> map_written_{false};
   CloudObserver* observer_ = nullptr;
   Time last_frame_time_;
+  PointCloud in_base_;  // scratch: a static mount's sweep in the base frame
 };
 
 }  // namespace cairn::daemon

@@ -166,6 +166,17 @@ struct MappingOptions {
   std::uint32_t max_points = 20000000;
 };
 
+// The odometry cairnd runs (sweep_odometry.h): wheel-inertial odometry on the first xsens_mti IMU and
+// the first canopen_track_encoders source, lidar-inertial odometry on the first Velodyne or Ouster.
+struct OdometryOptions {
+  bool enabled = true;                      // runs only when the profile has all three sources
+  bool continuous_time = true;              // false: one pose per sweep (discrete ablation)
+  int control_points_per_sweep = 2;         // free control points per sweep; 1..16
+  double odometry_translation_weight = 20;  // 1/m, relative-pose term of eq. 5.12
+  double odometry_rotation_weight = 50;     // 1/rad
+  double path_period_s = 1.0;               // rt/path at most this often; 0: off
+};
+
 // The DDS outlet (tools/daemon/dds_outlet.h): ROS 2-compatible topics on Cyclone DDS.
 struct DdsOptions {
   bool enabled = false;              // off by default: DDS discovery goes out on every interface
@@ -192,10 +203,19 @@ struct RobotProfile {
   HealthOptions health;
   RealtimeOptions realtime;
   MappingOptions mapping;
+  OdometryOptions odometry;
   DdsOptions dds;
 
   const SourceOptions* find_source(const std::string& source_name) const;
 };
+
+// The sources the odometry runs on; nullopt when odometry.enabled is false or one of them is missing.
+struct OdometrySources {
+  const SourceOptions* lidar = nullptr;   // Velodyne, or Ouster with metadata
+  const SourceOptions* imu = nullptr;     // xsens_mti
+  const SourceOptions* tracks = nullptr;  // canopen_track_encoders
+};
+std::optional<OdometrySources> odometry_sources(const RobotProfile& profile);
 
 // Throws cairn::ConfigError on any problem, with file:line:column.
 RobotProfile load_robot_profile(const std::filesystem::path& path);

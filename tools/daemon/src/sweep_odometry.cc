@@ -1,0 +1,146 @@
+#include "cairn/daemon/sweep_odometry.h"
+
+#include <algorithm>
+#include <chrono>
+#include <utility>
+
+namespace cairn::daemon {
+namespace {
+
+// Compensated points share the pose of their 2 ms bucket: one trajectory lookup per bucket instead of
+// one per point, at most ~2 mm of error at 1 m/s.
+constexpr std::int64_t kPoseBucketNs = 2'000'000;
+
+estimation::LidarInertialOdometryOptions lio_options(const SweepOdometryOptions& o) {
+  estimation::LidarInertialOdometryOptions l = o.lio;
+  l.continuous_time = !o.discrete;
+  return l;
+}
+
+}  // namespace
+
+SweepOdometry::SweepOdometry(const SweepOdometryOptions& options)
+    : options_(options), wio_(options.wio), lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }) {}
+
+bool SweepOdometry::add_imu(const ImuSample& sample) { return wio_.add_imu(sample).ok(); }
+
+bool SweepOdometry::add_track_encoders(const TrackEncoderSample& sample) {
+  return wio_.add_track_encoders(sample).ok();
+}
+
+void SweepOdometry::queue_sweep(const PointCloud& cloud_in_base, const Eigen::Vector3d& sensor_origin_in_base) {
+  if (cloud_in_base.size() == 0) return;
+  const auto& offsets = cloud_in_base.time_offsets_ns();
+  const auto [first, last] = std::minmax_element(offsets.begin(), offsets.end());
+  if (*last <= 0 || *last == *first) return;  // a single instant: nothing to register over
+  PendingSweep s;
+  if (!spare_.empty()) {
+    s = std::move(spare_.back());
+    spare_.pop_back();
+  }
+  s.cloud.clear();
+  s.cloud.reserve(cloud_in_base.size());
+  s.cloud.frame_time = cloud_in_base.frame_time;
+  s.cloud.frame_id = cloud_in_base.frame_id;
+  const auto& pos = cloud_in_base.positions();
+  const auto& in = cloud_in_base.intensities();
+  const auto& ring = cloud_in_base.rings();
+  for (std::size_t i = 0; i < cloud_in_base.size(); ++i) s.cloud.push_back(pos[i], offsets[i], in[i], ring[i]);
+  s.end = cloud_in_base.frame_time + Duration::nanoseconds(*last);
+  s.sensor_origin = sensor_origin_in_base;
+  pending_.push_back(std::move(s));
+  sweeps_queued_.fetch_add(1, std::memory_order_relaxed);
+  update_earliest_pending_end();
+}
+
+std::size_t SweepOdometry::register_ready(bool force,
+                                          const std::function<void(const RegisteredSweep&)>& on_registered) {
+  std::size_t registered = 0;
+  while (!pending_.empty()) {
+    const std::optional<estimation::OdometryState> latest = wio_.latest();
+    const bool covered = latest && latest->time >= pending_.front().end;
+    if (!force && !covered && pending_.size() <= options_.max_pending_sweeps) break;
+    register_front(!covered, on_registered);
+    ++registered;
+  }
+  update_earliest_pending_end();
+  return registered;
+}
+
+void SweepOdometry::register_front(bool forced, const std::function<void(const RegisteredSweep&)>& on_registered) {
+  PendingSweep s = std::move(pending_.front());
+  pending_.pop_front();
+  if (forced) sweeps_forced_.fetch_add(1, std::memory_order_relaxed);
+  estimation::LidarSweepInput in;
+  in.start_time = s.cloud.frame_time;
+  in.end_time = s.end;
+  in.points_in_base = s.cloud.positions();
+  in.time_offsets_ns = s.cloud.time_offsets_ns();
+  in.sensor_origin_in_base = s.sensor_origin;
+  const Result<estimation::LidarOdometryResult> r = lio_.add_sweep(in);
+  if (!r) {
+    sweeps_rejected_.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    if (r->registered) sweeps_registered_.fetch_add(1, std::memory_order_relaxed);
+    solve_time_s_.store(solve_time_s_.load(std::memory_order_relaxed) + r->solve_time_s, std::memory_order_relaxed);
+    last_solve_time_s_.store(r->solve_time_s, std::memory_order_relaxed);
+    compensate(s, r->T_local_base);
+    std::optional<Rigid3d> T_local_odom;
+    if (const std::optional<Rigid3d> T_odom_base = wio_.pose_at(r->time)) {
+      T_local_odom = r->T_local_base * T_odom_base->inverse();
+    }
+    on_registered(RegisteredSweep{*r, s.cloud.frame_time, compensated_, T_local_odom});
+  }
+  spare_.push_back(std::move(s));
+}
+
+void SweepOdometry::compensate(const PendingSweep& s, const Rigid3d& T_local_end) {
+  const Rigid3d T_end_local = T_local_end.inverse();
+  const auto& pos = s.cloud.positions();
+  const auto& offsets = s.cloud.time_offsets_ns();
+  const auto& in = s.cloud.intensities();
+  const auto& ring = s.cloud.rings();
+  const std::int64_t end_offset = (s.end - s.cloud.frame_time).ns();
+  compensated_.clear();
+  compensated_.reserve(pos.size());
+  compensated_.frame_time = s.end;
+  compensated_.frame_id = options_.base_frame;
+  std::int64_t bucket = INT64_MIN;
+  Rigid3d T_end_point;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    const std::int64_t b = offsets[i] / kPoseBucketNs;
+    if (b != bucket) {
+      bucket = b;
+      const auto pose = lio_.pose_at(s.cloud.frame_time + Duration::nanoseconds(b * kPoseBucketNs));
+      T_end_point = pose ? T_end_local * *pose : Rigid3d();
+    }
+    // Offsets become relative to the sweep end (negative), the frame the points are now in.
+    compensated_.push_back(T_end_point * pos[i], offsets[i] - end_offset, in[i], ring[i]);
+  }
+}
+
+void SweepOdometry::update_earliest_pending_end() {
+  const std::int64_t end = pending_.empty() ? kNothingPending : pending_.front().end.ns();
+  if (earliest_pending_end_ns_.exchange(end, std::memory_order_acq_rel) == end) return;
+  { const std::lock_guard<std::mutex> lock(registered_mutex_); }  // a waiter is either asleep or sees `end`
+  registered_cv_.notify_all();
+}
+
+bool SweepOdometry::wait_until_registered_through(Time time, Duration timeout) const {
+  std::unique_lock<std::mutex> lock(registered_mutex_);
+  return registered_cv_.wait_for(lock, std::chrono::nanoseconds(timeout.ns()),
+                                 [this, time] { return !needs_registration_at(time); });
+}
+
+SweepOdometryStats SweepOdometry::stats() const {
+  SweepOdometryStats s;
+  s.sweeps_queued = sweeps_queued_.load(std::memory_order_relaxed);
+  s.sweeps_registered = sweeps_registered_.load(std::memory_order_relaxed);
+  s.sweeps_rejected = sweeps_rejected_.load(std::memory_order_relaxed);
+  s.sweeps_forced = sweeps_forced_.load(std::memory_order_relaxed);
+  s.solve_time_s = solve_time_s_.load(std::memory_order_relaxed);
+  s.last_solve_time_s = last_solve_time_s_.load(std::memory_order_relaxed);
+  return s;
+}
+
+}  // namespace cairn::daemon
