@@ -171,20 +171,19 @@ TEST(SimLive, CairndReadsTheSimulatorOverLoopbackAndPtysWithEverySourceAliveAtIt
   const std::vector<HealthLine> lines = health_lines(log);
   // One line per 0.5 s; the first second is start-up (the pty's first reads may hold a burst).
   ASSERT_GE(lines.size(), 16U) << log;
-  const std::map<std::string, double> expected{{"vlp16", 754.0}, {"imu", 400.0}, {"radar", 10.0}};
-  for (const auto& [name, rate] : expected) {
-    double sum = 0.0;
-    int n = 0;
+  // Every source alive in every health line. The health monitor's rate counts what each transport
+  // delivers: datagrams for UDP (one per packet), read() chunks for serial (a frame may be split or
+  // merged), so the VLP-16 rate is checked there and the serial devices' frame rates below.
+  for (const char* name : {"vlp16", "imu", "radar"}) {
     for (std::size_t i = 2; i < lines.size(); ++i) {
       ASSERT_TRUE(lines[i].rate_hz.contains(name)) << "health line " << i << " has no source " << name;
       EXPECT_FALSE(lines[i].dead.at(name)) << name << " dead in health line " << i;
-      sum += lines[i].rate_hz.at(name);
-      ++n;
     }
-    const double mean = sum / n;
-    EXPECT_NEAR(mean, rate, kRateTolerance * rate) << name << " measured by the health monitor over " << n
-                                                    << " periods";
   }
+  double vlp16_sum = 0.0;
+  for (std::size_t i = 2; i < lines.size(); ++i) vlp16_sum += lines[i].rate_hz.at("vlp16");
+  EXPECT_NEAR(vlp16_sum / static_cast<double>(lines.size() - 2), 754.0, kRateTolerance * 754.0)
+      << "vlp16 measured by the health monitor over " << lines.size() - 2 << " periods";
 
   const nlohmann::json s = nlohmann::json::parse(read_file(dir / "out/summary.json"));
   EXPECT_EQ(s.at("mode"), "live");
@@ -200,6 +199,13 @@ TEST(SimLive, CairndReadsTheSimulatorOverLoopbackAndPtysWithEverySourceAliveAtIt
   const nlohmann::json& radar = s.at("radar").at("decode.radar");
   EXPECT_GT(radar.at("frames").get<double>(), 0.9 * 10 * kCairndRunS) << radar.dump(2);
   EXPECT_EQ(radar.at("decode_errors").get<int>(), 0) << radar.dump(2);
+  // Decoded measurement rates of the serial devices, first to last sample.
+  const std::map<std::string, double> serial_rates{{"imu", 400.0}, {"radar", 10.0}};
+  for (const auto& [name, rate] : serial_rates) {
+    const nlohmann::json& m = s.at("measurements").at(name);
+    EXPECT_GT(m.at("span_s").get<double>(), kCairndRunS - 2.0) << m.dump(2);
+    EXPECT_NEAR(m.at("rate_hz").get<double>(), rate, kRateTolerance * rate) << name << ": " << m.dump(2);
+  }
 
   // Ground truth on CLOCK_MONOTONIC (steady_clock): it starts when the simulator started sending.
   std::ifstream gt(dir / "gt.tum");
