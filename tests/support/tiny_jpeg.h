@@ -17,15 +17,16 @@ inline std::vector<std::uint8_t> tiny_jpeg(std::uint16_t width, std::uint16_t he
     j.insert(j.end(), body.begin(), body.end());
   };
   segment(0xFE, std::vector<std::uint8_t>(comment.begin(), comment.end()));  // COM
-  std::vector<std::uint8_t> dqt = {0x00};  // 8-bit table 0
-  dqt.insert(dqt.end(), 64, 1);
+  // Sized up front: GCC 12 reports a false -Warray-bounds for insert(n, value) after a short list.
+  std::vector<std::uint8_t> dqt(65, 1);
+  dqt[0] = 0x00;  // 8-bit table 0
   segment(0xDB, dqt);
   segment(0xC0, {8, static_cast<std::uint8_t>(height >> 8), static_cast<std::uint8_t>(height),
                  static_cast<std::uint8_t>(width >> 8), static_cast<std::uint8_t>(width), 1, 1, 0x11, 0});
   for (const std::uint8_t table_class : {0x00, 0x10}) {  // DC 0, AC 0: one code "0" for symbol 0
-    std::vector<std::uint8_t> dht = {table_class, 1};
-    dht.insert(dht.end(), 15, 0);
-    dht.push_back(0x00);
+    std::vector<std::uint8_t> dht(18, 0);  // class, 16 code counts, one symbol (0)
+    dht[0] = table_class;
+    dht[1] = 1;
     segment(0xC4, dht);
   }
   segment(0xDA, {1, 1, 0x00, 0, 63, 0});
@@ -33,7 +34,7 @@ inline std::vector<std::uint8_t> tiny_jpeg(std::uint16_t width, std::uint16_t he
   const std::size_t blocks = static_cast<std::size_t>((width + 7) / 8) * ((height + 7) / 8);
   const std::size_t bits = 2 * blocks;
   std::vector<std::uint8_t> scan((bits + 7) / 8, 0x00);
-  if (bits % 8 != 0) scan.back() = static_cast<std::uint8_t>(0xFF >> (bits % 8));
+  if (bits % 8 != 0 && !scan.empty()) scan.back() = static_cast<std::uint8_t>(0xFF >> (bits % 8));
   j.insert(j.end(), scan.begin(), scan.end());
   j.insert(j.end(), {0xFF, 0xD9});
   return j;

@@ -10,7 +10,8 @@ set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(fast_packages
   "builtin_interfaces:Time"
   "std_msgs:Header"
-  "geometry_msgs:Point,Quaternion,Vector3,Pose,Transform,TransformStamped"
+  "geometry_msgs:Point,Quaternion,Vector3,Pose,PoseStamped,PoseWithCovariance,Twist,TwistWithCovariance,Transform,TransformStamped"
+  "nav_msgs:Odometry,Path"
   "tf2_msgs:TFMessage"
   "sensor_msgs:PointField,PointCloud2,CompressedImage"
   "cairn_msgs:Status,Command,CommandAck")
@@ -51,6 +52,11 @@ target_link_libraries(dds_interop_test PRIVATE cairn_daemon cairn_drivers nlohma
 target_compile_definitions(dds_interop_test PRIVATE
   CAIRN_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CAIRN_BINARY_DIR="${CMAKE_BINARY_DIR}"
   CAIRN_SHARED_DATA_DIR="${CAIRN_SHARED_DATA_DIR}" FASTDDS_PEER="$<TARGET_FILE:fastdds_peer>")
+if(CAIRN_BUILD_SIM)
+  # The odometry topics need a recording with IMU, tracks and a moving lidar: a simulated course.
+  target_compile_definitions(dds_interop_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+  add_dependencies(dds_interop_test cairn-sim)
+endif()
 cairn_target_defaults(dds_interop_test)
 add_dependencies(dds_interop_test cairnd cairn cairn-station fastdds_peer)
 set_target_properties(dds_interop_test PROPERTIES CROSSCOMPILING_EMULATOR "${CMAKE_SOURCE_DIR}/tests/netns-run")

@@ -5,6 +5,8 @@
 //  - a Fast DDS subscriber receives rt/camera/<name>/compressed during the replay of a recording of
 //    camera frame records (MJPG passed through, YUYV as PNG): the bytes equal what cairnd logged and, for
 //    JPEG, what was recorded;
+//  - a Fast DDS subscriber receives rt/odom, rt/tf, rt/odom/lidar and rt/path while cairnd runs its
+//    odometry on a replayed simulator course, each sample equal to one cairnd logged;
 //  - a Fast DDS publisher sends cairn_msgs/Command and cairnd acknowledges it;
 //  - cairn-station (Cyclone) lists the topics, echoes /tf_static, commands the robot and saves the map.
 // ctest runs this binary inside tests/netns-run (a network namespace with only lo, multicast on); the
@@ -216,6 +218,130 @@ TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
   for (const json& m : sent_maps) within_a_map = within_a_map || occupied <= m["width"].get<long>();
   EXPECT_TRUE(within_a_map) << saved;
 }
+
+#ifdef CAIRN_SIM_BINARY
+// The sim robot profile (VLP-16 on the spinning mount, Xsens, tracks, radar) with the loopback DDS config.
+fs::path write_sim_dds_profile(const fs::path& dir) {
+  const fs::path p = dir / "sim-dds.yaml";
+  std::ofstream(p) << read_file(fs::path(CAIRN_SOURCE_DIR) / "config/profiles/sim.yaml")
+                   << "dds:\n  enabled: true\n  domain_id: 0\n  config_file: " << kLoopbackConfig.string()
+                   << "\n  status_period_s: 0.5\n  map_points_period_s: 2.0\n";
+  return p;
+}
+
+bool same_transform(const json& sent, const json& got) {
+  return sent.at("translation") == got.at("translation") && sent.at("rotation_xyzw") == got.at("rotation_xyzw");
+}
+
+TEST(DdsInterop, FastDdsSubscriberReceivesOdometryTfAndPathWhileCairndRunsItsOdometry) {
+  REQUIRE_NAMESPACE();
+  const fs::path dir = fresh_temp_dir("dds-odometry");
+  const fs::path recording = dir / "ramps.mcap";
+  ASSERT_EQ(run_to_completion({CAIRN_SIM_BINARY, (fs::path(CAIRN_SOURCE_DIR) / "tools/sim/scenarios/ramps.yaml").string(),
+                               "--seed", "2", "--duration", "5", "--record", recording.string(), "--ground-truth",
+                               (dir / "gt.tum").string()},
+                              dir / "sim"),
+            0);
+  const fs::path profile = write_sim_dds_profile(dir);
+  ChildProcess peer({kPeer.string(), "listen", "--seconds", "14", "--odometry", "1", "--out",
+                     (dir / "fast.jsonl").string()},
+                    {}, dir / "peer");
+  std::this_thread::sleep_for(1500ms);  // the peer has matched before the first sample (volatile topics)
+  // At recorded speed: the outlet's latest-value hand-over then publishes (nearly) every IMU-rate sample.
+  ASSERT_EQ(run_to_completion({kCairnd.string(), "--config", profile.string(), "--replay", recording.string(),
+                               "--no-map", "--output-dir", (dir / "out").string(), "--dds-log",
+                               (dir / "sent.jsonl").string()},
+                              dir / "cairnd", 60s),
+            0)
+      << read_file(dir / "cairnd.err");
+  ASSERT_TRUE(peer.wait_for(30s).has_value());
+  const std::vector<json> sent = read_lines(dir / "sent.jsonl");
+  const std::vector<json> got = read_lines(dir / "fast.jsonl");
+  const json summary = json::parse(read_file(dir / "out/summary.json"));
+  ASSERT_TRUE(summary.contains("odometry")) << summary.dump(2);
+
+  // Reliable topics: samples written before the peer's reader matched are not delivered (volatile), so
+  // what arrived is everything sent from the first arrival on, none missing.
+  const auto expect_no_loss_after_match = [](const std::vector<json>& sent_samples, const std::vector<json>& got_samples,
+                                             const char* topic) {
+    ASSERT_FALSE(got_samples.empty()) << topic;
+    std::size_t first = 0;
+    while (first < sent_samples.size() && (sent_samples[first]["stamp_sec"] != got_samples.front()["stamp_sec"] ||
+                                           sent_samples[first]["stamp_nanosec"] != got_samples.front()["stamp_nanosec"])) {
+      ++first;
+    }
+    EXPECT_LT(first, sent_samples.size() / 3) << topic << ": matched late";
+    EXPECT_EQ(got_samples.size(), sent_samples.size() - first) << topic << ": lost samples after the match";
+  };
+
+  // rt/odom: what arrived is what was sent, field for field.
+  const auto sent_odom = on_topic(sent, "rt/odom");
+  const auto got_odom = on_topic(got, "rt/odom");
+  ASSERT_GE(sent_odom.size(), 200U);  // 4+ s of 400 Hz IMU after initialisation, thinned by the hand-over
+  EXPECT_EQ(summary["dds"]["odometry_published"].get<std::size_t>(), sent_odom.size());
+  expect_no_loss_after_match(sent_odom, got_odom, "rt/odom");
+  std::map<std::pair<std::int64_t, std::int64_t>, json> odom_by_stamp;
+  for (const json& s : sent_odom) odom_by_stamp[{s["stamp_sec"], s["stamp_nanosec"]}] = s;
+  for (const json& g : got_odom) {
+    const auto it = odom_by_stamp.find({g["stamp_sec"], g["stamp_nanosec"]});
+    ASSERT_NE(it, odom_by_stamp.end()) << "received odometry cairnd did not log: " << g.dump();
+    for (const char* key : {"frame_id", "child_frame_id", "position", "orientation_xyzw", "linear", "angular"}) {
+      EXPECT_EQ(it->second.at(key), g.at(key)) << key;
+    }
+  }
+  EXPECT_EQ(got_odom.front()["frame_id"], "odom");
+  EXPECT_EQ(got_odom.front()["child_frame_id"], "base_link");
+  // The robot drives forward on the course: the odometry says so.
+  EXPECT_GT(got_odom.back()["position"][0].get<double>(), 0.5);
+
+  // rt/tf: map -> odom and odom -> base_link with every odometry sample.
+  const auto sent_tf = on_topic(sent, "rt/tf");
+  const auto got_tf = on_topic(got, "rt/tf");
+  EXPECT_EQ(summary["dds"]["tf_published"].get<std::size_t>(), sent_tf.size());
+  expect_no_loss_after_match(sent_tf, got_tf, "rt/tf");
+  std::map<std::pair<std::int64_t, std::int64_t>, json> tf_by_stamp;
+  for (const json& s : sent_tf) tf_by_stamp[{s["stamp_sec"], s["stamp_nanosec"]}] = s;
+  bool corrected = false;
+  for (const json& g : got_tf) {
+    ASSERT_EQ(g["transforms"].size(), 2U) << g.dump();
+    EXPECT_EQ(g["transforms"][0]["parent"], "map");
+    EXPECT_EQ(g["transforms"][0]["child"], "odom");
+    EXPECT_EQ(g["transforms"][1]["parent"], "odom");
+    EXPECT_EQ(g["transforms"][1]["child"], "base_link");
+    const auto it = tf_by_stamp.find({g["stamp_sec"], g["stamp_nanosec"]});
+    ASSERT_NE(it, tf_by_stamp.end()) << "received a transform cairnd did not log: " << g.dump();
+    EXPECT_TRUE(same_transform(it->second["map_odom"], g["transforms"][0])) << g.dump();
+    EXPECT_TRUE(same_transform(it->second["odom_base"], g["transforms"][1])) << g.dump();
+    corrected = corrected || g["transforms"][0]["translation"] != json::array({0.0, 0.0, 0.0});
+  }
+  EXPECT_TRUE(corrected) << "map -> odom never carried a lidar correction";
+
+  // rt/odom/lidar: one per registered sweep, none lost.
+  const auto sent_lidar = on_topic(sent, "rt/odom/lidar");
+  const auto got_lidar = on_topic(got, "rt/odom/lidar");
+  ASSERT_GE(sent_lidar.size(), 3U);
+  EXPECT_EQ(summary["dds"]["lidar_odometry_published"].get<std::size_t>(), sent_lidar.size());
+  ASSERT_EQ(got_lidar.size(), sent_lidar.size());
+  for (std::size_t i = 0; i < got_lidar.size(); ++i) {
+    EXPECT_EQ(got_lidar[i]["frame_id"], "map");
+    EXPECT_EQ(got_lidar[i]["child_frame_id"], "base_link");
+    for (const char* key : {"stamp_sec", "stamp_nanosec", "position", "orientation_xyzw"}) {
+      EXPECT_EQ(got_lidar[i].at(key), sent_lidar[i].at(key)) << key << " of lidar pose " << i;
+    }
+  }
+
+  // rt/path: latched; the last one holds every lidar pose, in order.
+  const auto got_path = on_topic(got, "rt/path");
+  ASSERT_FALSE(got_path.empty());
+  const json& path = got_path.back();
+  EXPECT_EQ(path["frame_id"], "map");
+  ASSERT_EQ(path["poses"].size(), sent_lidar.size());
+  for (std::size_t i = 0; i < sent_lidar.size(); ++i) {
+    EXPECT_EQ(path["poses"][i]["position"], sent_lidar[i]["position"]) << "path pose " << i;
+    EXPECT_EQ(path["poses"][i]["stamp_sec"], sent_lidar[i]["stamp_sec"]);
+  }
+}
+#endif  // CAIRN_SIM_BINARY
 
 // Two cameras: cam0 MJPG (tiny JPEGs, each with its own comment), cam1 YUYV.
 fs::path write_camera_profile(const fs::path& dir, double camera_max_rate_hz = 0.0) {

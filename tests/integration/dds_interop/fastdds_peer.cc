@@ -1,9 +1,9 @@
 // A Fast DDS 2.9 participant standing in for a ROS 2 ground station on rmw_fastrtps (dds.md §2-3), built
 // from cairn's IDL by fastddsgen. Test helper for dds_interop_test; never linked into cairnd.
-//   fastdds_peer listen --seconds S --out FILE [--cameras NAME[,NAME...]]
+//   fastdds_peer listen --seconds S --out FILE [--cameras NAME[,NAME...]] [--odometry 1]
 //       subscribes rt/points, rt/map/points, rt/tf_static, rt/cairn/status (and rt/camera/NAME/compressed
-//       per camera) with the QoS the ROS tools use and writes one JSON line per sample with the keys of
-//       cairnd's --dds-log
+//       per camera; with --odometry rt/odom, rt/tf, rt/odom/lidar and rt/path) with the QoS the ROS tools
+//       use and writes one JSON line per sample with the keys of cairnd's --dds-log
 //   fastdds_peer command --kind K [--mode M] --id N --out FILE [--seconds S]
 //       publishes one cairn_msgs/Command on rt/cairn/command and writes the matching CommandAck
 // Exit code 0 on success, 3 when nothing (or no ack) arrived, 1 on usage/start-up errors.
@@ -35,6 +35,8 @@
 #include "cairn_msgs/msg/CommandAckPubSubTypes.h"
 #include "cairn_msgs/msg/CommandPubSubTypes.h"
 #include "cairn_msgs/msg/StatusPubSubTypes.h"
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "nav_msgs/msg/PathPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
@@ -93,7 +95,7 @@ nlohmann::json image_json(const std::string& topic, const sensor_msgs::msg::dds_
           {"data_crc32", crc_of(m.data())}};
 }
 
-nlohmann::json tf_json(const tf2_msgs::msg::dds_::TFMessage_& m) {
+nlohmann::json tf_json(const tf2_msgs::msg::dds_::TFMessage_& m, const std::string& topic = "rt/tf_static") {
   nlohmann::json transforms = nlohmann::json::array();
   for (const auto& t : m.transforms()) {
     const auto& tr = t.transform().translation();
@@ -101,7 +103,40 @@ nlohmann::json tf_json(const tf2_msgs::msg::dds_::TFMessage_& m) {
     transforms.push_back({{"parent", t.header().frame_id()}, {"child", t.child_frame_id()},
                           {"translation", {tr.x(), tr.y(), tr.z()}}, {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
   }
-  return {{"topic", "rt/tf_static"}, {"transforms", std::move(transforms)}};
+  nlohmann::json j{{"topic", topic}, {"transforms", std::move(transforms)}};
+  if (!m.transforms().empty()) {
+    j["stamp_sec"] = m.transforms().front().header().stamp().sec();
+    j["stamp_nanosec"] = m.transforms().front().header().stamp().nanosec();
+  }
+  return j;
+}
+
+nlohmann::json odometry_json(const std::string& topic, const nav_msgs::msg::dds_::Odometry_& m) {
+  const auto& p = m.pose().pose().position();
+  const auto& q = m.pose().pose().orientation();
+  const auto& v = m.twist().twist().linear();
+  const auto& w = m.twist().twist().angular();
+  return {{"topic", topic},
+          {"stamp_sec", m.header().stamp().sec()},
+          {"stamp_nanosec", m.header().stamp().nanosec()},
+          {"frame_id", m.header().frame_id()},
+          {"child_frame_id", m.child_frame_id()},
+          {"position", {p.x(), p.y(), p.z()}},
+          {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+          {"linear", {v.x(), v.y(), v.z()}},
+          {"angular", {w.x(), w.y(), w.z()}}};
+}
+
+nlohmann::json path_json(const nav_msgs::msg::dds_::Path_& m) {
+  nlohmann::json poses = nlohmann::json::array();
+  for (const auto& s : m.poses()) {
+    const auto& p = s.pose().position();
+    const auto& q = s.pose().orientation();
+    poses.push_back({{"stamp_sec", s.header().stamp().sec()}, {"stamp_nanosec", s.header().stamp().nanosec()},
+                     {"frame_id", s.header().frame_id()}, {"position", {p.x(), p.y(), p.z()}},
+                     {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+  }
+  return {{"topic", "rt/path"}, {"frame_id", m.header().frame_id()}, {"poses", std::move(poses)}};
 }
 
 nlohmann::json status_json(const cairn_msgs::msg::dds_::Status_& m) {
@@ -141,7 +176,7 @@ std::vector<std::string> split_names(const std::string& list) {
   return names;
 }
 
-int listen(double seconds, const std::string& out_path, const std::vector<std::string>& cameras) {
+int listen(double seconds, const std::string& out_path, const std::vector<std::string>& cameras, bool odometry) {
   std::ofstream out(out_path);
   DomainParticipant* p = make_participant();
   TypeSupport cloud(new sensor_msgs::msg::dds_::PointCloud2_PubSubType());
@@ -169,12 +204,38 @@ int listen(double seconds, const std::string& out_path, const std::vector<std::s
     Topic* t = p->create_topic(topic, image.get_type_name(), TOPIC_QOS_DEFAULT);
     image_readers.emplace_back(topic, sub->create_datareader(t, reader_qos(false, false, 50)));
   }
+  // Odometry as RViz2 / tf2 would take it: reliable, deep queues (tf listeners buffer), latched path.
+  TypeSupport odom(new nav_msgs::msg::dds_::Odometry_PubSubType());
+  TypeSupport path(new nav_msgs::msg::dds_::Path_PubSubType());
+  DataReader* odom_reader = nullptr;
+  DataReader* tf_reader = nullptr;
+  DataReader* lidar_odom_reader = nullptr;
+  DataReader* path_reader = nullptr;
+  if (odometry) {
+    odom.register_type(p);
+    path.register_type(p);
+    odom_reader = sub->create_datareader(p->create_topic("rt/odom", odom.get_type_name(), TOPIC_QOS_DEFAULT),
+                                         reader_qos(true, false, 5000));
+    tf_reader = sub->create_datareader(p->create_topic("rt/tf", tf.get_type_name(), TOPIC_QOS_DEFAULT),
+                                       reader_qos(true, false, 5000));
+    lidar_odom_reader = sub->create_datareader(
+        p->create_topic("rt/odom/lidar", odom.get_type_name(), TOPIC_QOS_DEFAULT), reader_qos(true, false, 100));
+    path_reader = sub->create_datareader(p->create_topic("rt/path", path.get_type_name(), TOPIC_QOS_DEFAULT),
+                                         reader_qos(true, true, 1));
+  }
   int n = 0;
   const auto end = Clock::now() + std::chrono::duration<double>(seconds);
   while (Clock::now() < end) {
+    if (odometry) {
+      n += drain<nav_msgs::msg::dds_::Odometry_>(odom_reader, out, [](const auto& m) { return odometry_json("rt/odom", m); });
+      n += drain<tf2_msgs::msg::dds_::TFMessage_>(tf_reader, out, [](const auto& m) { return tf_json(m, "rt/tf"); });
+      n += drain<nav_msgs::msg::dds_::Odometry_>(lidar_odom_reader, out,
+                                                 [](const auto& m) { return odometry_json("rt/odom/lidar", m); });
+      n += drain<nav_msgs::msg::dds_::Path_>(path_reader, out, path_json);
+    }
     n += drain<sensor_msgs::msg::dds_::PointCloud2_>(points, out, [](const auto& m) { return cloud_json("rt/points", m); });
     n += drain<sensor_msgs::msg::dds_::PointCloud2_>(map, out, [](const auto& m) { return cloud_json("rt/map/points", m); });
-    n += drain<tf2_msgs::msg::dds_::TFMessage_>(tfr, out, tf_json);
+    n += drain<tf2_msgs::msg::dds_::TFMessage_>(tfr, out, [](const auto& m) { return tf_json(m); });
     n += drain<cairn_msgs::msg::dds_::Status_>(st, out, status_json);
     for (const auto& entry : image_readers) {
       const std::string& topic = entry.first;
@@ -261,7 +322,8 @@ int main(int argc, char** argv) {
   try {
     const double seconds = a.count("--seconds") ? std::stod(a["--seconds"]) : 10.0;
     if (std::strcmp(argv[1], "listen") == 0) {
-      return listen(seconds, a.at("--out"), split_names(a.count("--cameras") ? a["--cameras"] : ""));
+      return listen(seconds, a.at("--out"), split_names(a.count("--cameras") ? a["--cameras"] : ""),
+                    a.count("--odometry") && a["--odometry"] == "1");
     }
     if (std::strcmp(argv[1], "command") == 0) {
       return command(static_cast<std::uint8_t>(std::stoi(a.at("--kind"))), a.count("--mode") ? a["--mode"] : "",
