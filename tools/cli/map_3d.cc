@@ -57,11 +57,16 @@ int run_map_3d(const Map3dArguments& a) {
                      {"track_samples", r->track_samples},
                      {"decode_errors", r->decode_errors},
                      {"map_points", r->map_points},
+                     {"slice", r->slice_cells[0] > 0 ? "occupancy.png" : ""},
                      {"recording_duration_s", r->recording_duration_s},
                      {"wall_time_s", r->wall_time_s},
                      {"lio_solve_time_s", r->solve_time_s},
                      {"real_time_factor", rtf}};
     std::ofstream(*a.map_dir / "summary.json") << j.dump(2) << "\n";
+  }
+  if (!a.quiet && a.map_dir && r->slice_cells[0] > 0) {
+    fmt::print("2D slice: {}x{} cells -> {}\n", r->slice_cells[0], r->slice_cells[1],
+               (*a.map_dir / "occupancy.png").string());
   }
   if (!a.quiet) {
     fmt::print("mapped {:.1f} s: {} sweeps ({} registered), {} IMU / {} track samples, {} decode errors, "

@@ -5,9 +5,11 @@
 //                    as one JSON line (bulk data as size + CRC-32)
 //   status           live one-screen view of /cairn/status
 //   command KIND ... send a cairn_msgs/Command and wait for its CommandAck (exit 0 accepted, 2 refused, 3 no ack)
-//   save-map DIR     wait for the latest /map/points and write DIR/map.ply
+//   save-map DIR     wait for the latest /map/points and write DIR/map.ply + DIR/map.png (top view), then
+//                    the latest /map (OccupancyGrid) as DIR/occupancy.png + occupancy.yaml (map_server)
 // Exit code 1: usage or DDS start-up error.
 
+#include <algorithm>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -30,6 +32,7 @@
 #include "cairn/idl/dds/topic.h"
 #include "cairn/idl/dds/writer.h"
 #include "cairn_msgs/msg/Command.h"
+#include "cairn/daemon/occupancy_image.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "station_messages.h"
 
@@ -271,7 +274,26 @@ int run_save_map(const CommonOptions& o, const std::filesystem::path& dir) {
         }
         rc = 0;
       });
-  if (rc == 3) std::cerr << "cairn-station: no /map/points within " << o.timeout_s << " s\n";
+  if (rc == 3) {
+    std::cerr << "cairn-station: no /map/points within " << o.timeout_s << " s\n";
+    return rc;
+  }
+  // The grid is latched next to the cloud; a robot with dds.occupancy_grid off has none.
+  opt.timeout_s = std::min(o.timeout_s > 0.0 ? o.timeout_s : 3.0, 3.0);
+  bool grid = false;
+  read_samples<nav_msgs_msg_dds__OccupancyGrid_>(
+      p, "rt/map", nav_msgs_msg_dds__OccupancyGrid__desc, dds::latched_profile(1), opt,
+      [&](const nav_msgs_msg_dds__OccupancyGrid_& g) {
+        const cairn::mapping::OccupancySlice slice = cairn::station::occupancy_slice(g);
+        if (slice.width == 0) return;
+        cairn::daemon::write_occupancy_image(slice, dir, "occupancy");
+        std::cout << "wrote " << (dir / "occupancy.png").string() << " + occupancy.yaml (" << slice.width << "x"
+                  << slice.height << " cells of " << slice.resolution_m << " m, " << slice.occupied_cells
+                  << " occupied, " << slice.free_cells << " free, origin " << slice.origin_m.x() << ", "
+                  << slice.origin_m.y() << ")\n";
+        grid = true;
+      });
+  if (!grid) std::cout << "no /map occupancy grid within " << opt.timeout_s << " s (dds.occupancy_grid off?)\n";
   return rc;
 }
 

@@ -205,4 +205,22 @@ TopViewImage write_top_view_png(const std::vector<mapping::VoxelPoint>& points, 
   return v;
 }
 
+mapping::OccupancySlice occupancy_slice(const nav_msgs_msg_dds__OccupancyGrid_& grid) {
+  mapping::OccupancySlice s;
+  const std::size_t cells = static_cast<std::size_t>(grid.info.width) * grid.info.height;
+  if (cells == 0 || grid.data._length != cells) return s;
+  s.resolution_m = grid.info.resolution;
+  s.origin_m = Eigen::Vector2d(grid.info.origin.position.x, grid.info.origin.position.y);
+  s.width = grid.info.width;
+  s.height = grid.info.height;
+  s.cells.resize(cells);
+  for (std::size_t i = 0; i < cells; ++i) {
+    const auto c = static_cast<std::int8_t>(grid.data._buffer[i]);
+    s.cells[i] = c;
+    if (c == mapping::OccupancySlice::kFree) ++s.free_cells;
+    if (c >= 65) ++s.occupied_cells;
+  }
+  return s;
+}
+
 }  // namespace cairn::station

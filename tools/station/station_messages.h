@@ -9,9 +9,11 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "cairn/mapping/occupancy_slice.h"
 #include "cairn/mapping/voxel_point.h"
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
+#include "nav_msgs/msg/OccupancyGrid.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "sensor_msgs/msg/CompressedImage.h"
 #include "sensor_msgs/msg/Imu.h"
@@ -50,5 +52,9 @@ struct TopViewImage {
 };
 TopViewImage write_top_view_png(const std::vector<mapping::VoxelPoint>& points, const std::filesystem::path& path,
                                 double resolution_m = 0.05, std::uint32_t max_side_px = 4096);
+
+// The grid of an OccupancyGrid sample (origin orientation ignored: cairnd's grids are axis-aligned);
+// empty when the data length does not match width x height.
+mapping::OccupancySlice occupancy_slice(const nav_msgs_msg_dds__OccupancyGrid_& grid);
 
 }  // namespace cairn::station

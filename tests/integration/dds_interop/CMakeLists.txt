@@ -11,7 +11,7 @@ set(fast_packages
   "builtin_interfaces:Time"
   "std_msgs:Header"
   "geometry_msgs:Point,Quaternion,Vector3,Pose,PoseStamped,PoseWithCovariance,Twist,TwistWithCovariance,Transform,TransformStamped"
-  "nav_msgs:Odometry,Path"
+  "nav_msgs:Odometry,Path,MapMetaData,OccupancyGrid"
   "tf2_msgs:TFMessage"
   "sensor_msgs:PointField,PointCloud2,CompressedImage"
   "cairn_msgs:Status,Command,CommandAck")

@@ -164,6 +164,21 @@ TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
   EXPECT_EQ(got_maps.back()["frame_id"], "map");
   EXPECT_EQ(got_maps.back()["width"], summary["map"]["voxels"]);
 
+  // Occupancy grid: published with each map, reliable + latched; the last one arrives intact.
+  const auto sent_grids = on_topic(sent, "rt/map");
+  const auto got_grids = on_topic(got, "rt/map");
+  ASSERT_EQ(sent_grids.size(), sent_maps.size());
+  ASSERT_FALSE(got_grids.empty());
+  const json& grid = got_grids.back();
+  for (const char* key : {"stamp_sec", "stamp_nanosec", "resolution", "width", "height", "origin", "data_crc32"}) {
+    EXPECT_EQ(grid.at(key), sent_grids.back().at(key)) << key;
+  }
+  EXPECT_EQ(grid["frame_id"], "map");
+  EXPECT_EQ(grid["data_bytes"], grid["width"].get<std::uint64_t>() * grid["height"].get<std::uint64_t>());
+  EXPECT_EQ(grid["origin_orientation_xyzw"], json::array({0.0, 0.0, 0.0, 1.0}));
+  EXPECT_GT(sent_grids.back()["occupied"].get<int>(), 100);  // the room's walls and furniture
+  EXPECT_GT(sent_grids.back()["free"].get<int>(), 100);      // its floor
+
   // tf_static: latched before the peer's reader could matter; identical transforms.
   const auto sent_tf = on_topic(sent, "rt/tf_static");
   const auto got_tf = on_topic(got, "rt/tf_static");
@@ -217,6 +232,24 @@ TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
   bool within_a_map = false;
   for (const json& m : sent_maps) within_a_map = within_a_map || occupied <= m["width"].get<long>();
   EXPECT_TRUE(within_a_map) << saved;
+
+  // ... and the latched /map as a map_server pair: a PNG the size of one of the grids cairnd sent.
+  const std::string grid_png = read_file(dir / "station/occupancy.png");
+  ASSERT_GE(grid_png.size(), 33U) << saved;
+  EXPECT_EQ(grid_png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto grid_be32 = [&grid_png](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(grid_png[at + i]);
+    return v;
+  };
+  bool grid_sent = false;
+  for (const json& g : sent_grids) {
+    grid_sent = grid_sent || (g["width"] == grid_be32(16) && g["height"] == grid_be32(20));
+  }
+  EXPECT_TRUE(grid_sent) << grid_be32(16) << "x" << grid_be32(20);
+  const std::string grid_yaml = read_file(dir / "station/occupancy.yaml");
+  EXPECT_NE(grid_yaml.find("image: occupancy.png\n"), std::string::npos) << grid_yaml;
+  EXPECT_NE(grid_yaml.find("resolution: 0.05"), std::string::npos) << grid_yaml;
 }
 
 #ifdef CAIRN_SIM_BINARY

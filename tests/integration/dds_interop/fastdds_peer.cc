@@ -1,7 +1,7 @@
 // A Fast DDS 2.9 participant standing in for a ROS 2 ground station on rmw_fastrtps (dds.md §2-3), built
 // from cairn's IDL by fastddsgen. Test helper for dds_interop_test; never linked into cairnd.
 //   fastdds_peer listen --seconds S --out FILE [--cameras NAME[,NAME...]] [--odometry 1]
-//       subscribes rt/points, rt/map/points, rt/tf_static, rt/cairn/status (and rt/camera/NAME/compressed
+//       subscribes rt/points, rt/map/points, rt/map, rt/tf_static, rt/cairn/status (and rt/camera/NAME/compressed
 //       per camera; with --odometry rt/odom, rt/tf, rt/odom/lidar and rt/path) with the QoS the ROS tools
 //       use and writes one JSON line per sample with the keys of cairnd's --dds-log
 //   fastdds_peer command --kind K [--mode M] --id N --out FILE [--seconds S]
@@ -35,6 +35,7 @@
 #include "cairn_msgs/msg/CommandAckPubSubTypes.h"
 #include "cairn_msgs/msg/CommandPubSubTypes.h"
 #include "cairn_msgs/msg/StatusPubSubTypes.h"
+#include "nav_msgs/msg/OccupancyGridPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
@@ -127,6 +128,21 @@ nlohmann::json odometry_json(const std::string& topic, const nav_msgs::msg::dds_
           {"angular", {w.x(), w.y(), w.z()}}};
 }
 
+nlohmann::json grid_json(const nav_msgs::msg::dds_::OccupancyGrid_& m) {
+  const auto& o = m.info().origin();
+  return {{"topic", "rt/map"},
+          {"stamp_sec", m.header().stamp().sec()},
+          {"stamp_nanosec", m.header().stamp().nanosec()},
+          {"frame_id", m.header().frame_id()},
+          {"resolution", m.info().resolution()},
+          {"width", m.info().width()},
+          {"height", m.info().height()},
+          {"origin", {o.position().x(), o.position().y()}},
+          {"origin_orientation_xyzw", {o.orientation().x(), o.orientation().y(), o.orientation().z(), o.orientation().w()}},
+          {"data_bytes", m.data().size()},
+          {"data_crc32", crc_of(m.data())}};
+}
+
 nlohmann::json path_json(const nav_msgs::msg::dds_::Path_& m) {
   nlohmann::json poses = nlohmann::json::array();
   for (const auto& s : m.poses()) {
@@ -191,11 +207,15 @@ int listen(double seconds, const std::string& out_path, const std::vector<std::s
   Topic* points_topic = p->create_topic("rt/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* map_topic = p->create_topic("rt/map/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* tf_topic = p->create_topic("rt/tf_static", tf.get_type_name(), TOPIC_QOS_DEFAULT);
+  TypeSupport grid(new nav_msgs::msg::dds_::OccupancyGrid_PubSubType());
+  grid.register_type(p);
+  Topic* grid_topic = p->create_topic("rt/map", grid.get_type_name(), TOPIC_QOS_DEFAULT);
   Topic* status_topic = p->create_topic("rt/cairn/status", status.get_type_name(), TOPIC_QOS_DEFAULT);
   // As RViz2 / ros2 topic echo would: sensor_data for clouds, latched for map and tf_static.
   DataReader* points = sub->create_datareader(points_topic, reader_qos(false, false, 50));
   DataReader* map = sub->create_datareader(map_topic, reader_qos(true, true, 10));
   DataReader* tfr = sub->create_datareader(tf_topic, reader_qos(true, true, 100));
+  DataReader* grid_reader = sub->create_datareader(grid_topic, reader_qos(true, true, 10));
   DataReader* st = sub->create_datareader(status_topic, reader_qos(true, false, 10));
   // Images as image_transport's compressed subscriber would: sensor_data QoS.
   std::vector<std::pair<std::string, DataReader*>> image_readers;
@@ -236,6 +256,7 @@ int listen(double seconds, const std::string& out_path, const std::vector<std::s
     n += drain<sensor_msgs::msg::dds_::PointCloud2_>(points, out, [](const auto& m) { return cloud_json("rt/points", m); });
     n += drain<sensor_msgs::msg::dds_::PointCloud2_>(map, out, [](const auto& m) { return cloud_json("rt/map/points", m); });
     n += drain<tf2_msgs::msg::dds_::TFMessage_>(tfr, out, [](const auto& m) { return tf_json(m); });
+    n += drain<nav_msgs::msg::dds_::OccupancyGrid_>(grid_reader, out, grid_json);
     n += drain<cairn_msgs::msg::dds_::Status_>(st, out, status_json);
     for (const auto& entry : image_readers) {
       const std::string& topic = entry.first;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "cairn/daemon/profile.h"
@@ -55,6 +56,21 @@ TEST(Map3dRamps, ContinuousTimeOdometryFollowsTheGroundTruthOverHalfSecondWindow
   EXPECT_EQ(r->decode_errors, 0U);
   EXPECT_GT(r->map_points, 1000U);
   EXPECT_EQ(mapping::read_ply(options.map_dir / "map.ply").size(), r->map_points);
+  // The 2D slice of the hall: a map_server image + YAML, the size the mapper reported.
+  EXPECT_GT(r->slice_cells[0], 50U);
+  EXPECT_GT(r->slice_cells[1], 50U);
+  std::ifstream png(options.map_dir / "occupancy.png", std::ios::binary);
+  std::string head(24, '\0');
+  ASSERT_TRUE(png.read(head.data(), 24));
+  EXPECT_EQ(head.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const auto be32 = [&head](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(head[at + i]);
+    return v;
+  };
+  EXPECT_EQ(be32(16), r->slice_cells[0]);
+  EXPECT_EQ(be32(20), r->slice_cells[1]);
+  EXPECT_TRUE(fs::exists(options.map_dir / "occupancy.yaml"));
 
   const Result<mapping::Trajectory3d> reference = mapping::read_tum_trajectory_file(ground_truth.string());
   ASSERT_TRUE(reference.ok()) << reference.error().message;

@@ -650,6 +650,7 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                 {"maps_published", d.maps_published}, {"status_published", d.status_published},
                 {"odometry_published", d.odometry_published}, {"tf_published", d.tf_published},
                 {"lidar_odometry_published", d.lidar_odometry_published}, {"paths_published", d.paths_published},
+                {"grids_published", d.grids_published},
                 {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
                 {"write_errors", d.write_errors}, {"camera_frames_published", d.camera_frames_published}};
   }

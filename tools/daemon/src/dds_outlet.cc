@@ -29,6 +29,8 @@
 #include "cairn_msgs/msg/Command.h"
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
+#include "cairn/mapping/occupancy_slice.h"
+#include "nav_msgs/msg/OccupancyGrid.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "nav_msgs/msg/Path.h"
 #include "sensor_msgs/msg/CompressedImage.h"
@@ -63,6 +65,11 @@ struct PackedCloud {
   std::string frame_id;
   std::uint32_t width = 0;
   std::vector<std::uint8_t> bytes;
+};
+
+struct GridSlot {
+  Time stamp;
+  mapping::OccupancySlice slice;
 };
 
 struct ImuSlot {
@@ -119,6 +126,7 @@ struct DdsOutlet::Impl {
   void publish_tf_now(const OdometrySample& s);
   void publish_lidar_pose_now(const LidarPoseSample& s);
   void publish_path_now(Time stamp);
+  void publish_grid_now(const GridSlot& g);
   void publish_imu_now(const ImuSlot& s);
   void publish_camera_now(CameraChannel& c, const CompressedImageFrame& f);
   void count_write(const Result<void>& r, const char* topic);
@@ -131,14 +139,17 @@ struct DdsOutlet::Impl {
 
   dds::Participant participant;
   std::optional<dds::Topic> tf_static_topic, points_topic, map_topic, status_topic, command_topic, ack_topic;
-  std::optional<dds::Topic> odom_topic, imu_topic, tf_topic, lidar_odom_topic, path_topic;
+  std::optional<dds::Topic> odom_topic, imu_topic, tf_topic, lidar_odom_topic, path_topic, grid_topic;
   std::optional<dds::Writer> tf_static_writer, points_writer, map_writer, status_writer, ack_writer;
   std::optional<dds::Writer> odom_writer, imu_writer;  // created up front when a source can feed them
   std::optional<dds::Writer> tf_writer, lidar_odom_writer, path_writer;  // with odometry
+  std::optional<dds::Writer> grid_writer;  // rt/map, with the map cloud
+  mapping::OccupancySliceOptions slice_options;
   std::optional<dds::Reader> command_reader;
 
   LatestValueMailbox<PackedCloud> sweep_box;
   LatestValueMailbox<PackedCloud> map_box;
+  LatestValueMailbox<GridSlot> grid_box;
   LatestValueMailbox<HealthSnapshot> status_box;
   LatestValueMailbox<OdometrySample> odom_box;
   LatestValueMailbox<LidarPoseSample> lidar_pose_box;
@@ -158,7 +169,7 @@ struct DdsOutlet::Impl {
   std::vector<geometry_msgs_msg_dds__PoseStamped_> path;
   bool path_changed = false;
   Time last_path_stamp;
-  std::uint64_t seq_tf = 0, seq_lidar_odom = 0, seq_path = 0, seq_odom = 0;
+  std::uint64_t seq_tf = 0, seq_lidar_odom = 0, seq_path = 0, seq_odom = 0, seq_grid = 0;
   std::string mode = "manual";
   bool paused = false;
   std::vector<std::string> field_names;
@@ -187,7 +198,8 @@ struct DdsOutlet::Impl {
   std::thread thread;
 
   std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
-      odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, imu_published{0},
+      odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, grids_published{0},
+      imu_published{0},
       commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
@@ -217,6 +229,13 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
     dds::QosSettings q = dds::latched_profile(1);
     q.max_blocking = Duration::milliseconds(100);
     map_writer.emplace(*map_topic, q);
+    if (options.occupancy_grid) {
+      grid_topic.emplace(participant, "rt/map", nav_msgs_msg_dds__OccupancyGrid__desc);
+      grid_writer.emplace(*grid_topic, q);
+      slice_options.resolution_m = profile.mapping.slice_resolution_m;
+      slice_options.obstacle_min_height_m = profile.mapping.slice_obstacle_min_height_m;
+      slice_options.obstacle_max_height_m = profile.mapping.slice_obstacle_max_height_m;
+    }
   }
   if (options.status_period_s > 0.0) {
     status_topic.emplace(participant, "rt/cairn/status", cairn_msgs_msg_dds__Status__desc);
@@ -540,6 +559,32 @@ void DdsOutlet::Impl::publish_lidar_pose_now(const LidarPoseSample& s) {
   path_changed = true;
 }
 
+void DdsOutlet::Impl::publish_grid_now(const GridSlot& g) {
+  static const std::string kMap = "map";
+  const mapping::OccupancySlice& s = g.slice;
+  nav_msgs_msg_dds__OccupancyGrid_ msg{};
+  msg.header.stamp = ros_time(g.stamp);
+  msg.header.frame_id = dds::string_view_of(kMap);
+  msg.info.map_load_time = msg.header.stamp;
+  msg.info.resolution = static_cast<float>(s.resolution_m);
+  msg.info.width = s.width;
+  msg.info.height = s.height;
+  msg.info.origin.position = {s.origin_m.x(), s.origin_m.y(), 0.0};
+  msg.info.origin.orientation = {0.0, 0.0, 0.0, 1.0};
+  // int8 cells as the octets of the wire type (-1 -> 255), no copy.
+  auto* data = reinterpret_cast<std::uint8_t*>(const_cast<std::int8_t*>(s.cells.data()));
+  dds::point_at(msg.data, data, s.cells.size());
+  count_write(grid_writer->write(msg), "rt/map");
+  ++seq_grid;
+  grids_published.fetch_add(1, std::memory_order_relaxed);
+  if (log.is_open()) {
+    log_line({{"topic", "rt/map"}, {"seq", seq_grid}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"resolution", msg.info.resolution}, {"width", s.width},
+              {"height", s.height}, {"origin", {s.origin_m.x(), s.origin_m.y()}}, {"occupied", s.occupied_cells},
+              {"free", s.free_cells}, {"data_crc32", crc_of(std::span<const std::uint8_t>(data, s.cells.size()))}});
+  }
+}
+
 void DdsOutlet::Impl::publish_path_now(Time stamp) {
   static const std::string kMap = "map";
   nav_msgs_msg_dds__Path_ msg{};
@@ -622,6 +667,10 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
   if (const PackedCloud* c = map_box.take()) {
     publish_cloud(*c, *map_writer, map_fields, kMapPointStep, "rt/map/points", seq_map);
     maps_published.fetch_add(1, std::memory_order_relaxed);
+    did = true;
+  }
+  if (const GridSlot* g = grid_box.take()) {
+    publish_grid_now(*g);
     did = true;
   }
   if (const LidarPoseSample* l = lidar_pose_box.take()) {
@@ -768,6 +817,12 @@ void DdsOutlet::on_map(const mapping::VoxelPointCloudAccumulator& map, Time stam
   slot.width = static_cast<std::uint32_t>(map.size());
   pack_map(map, slot.bytes);
   m.map_box.publish();
+  if (m.grid_writer) {
+    GridSlot& grid = m.grid_box.write_slot();
+    grid.stamp = stamp;
+    grid.slice = mapping::make_occupancy_slice(map, m.slice_options);
+    m.grid_box.publish();
+  }
   m.wake.notify();
 }
 
@@ -827,6 +882,7 @@ DdsOutletStats DdsOutlet::stats() const {
   s.tf_published = m.tf_published.load();
   s.lidar_odometry_published = m.lidar_odometry_published.load();
   s.paths_published = m.paths_published.load();
+  s.grids_published = m.grids_published.load();
   s.imu_published = m.imu_published.load();
   s.commands_received = m.commands_received.load();
   s.acks_published = m.acks_published.load();

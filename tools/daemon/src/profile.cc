@@ -579,6 +579,15 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     MappingOptions& m = profile.mapping;
     m.voxel_size_m = map->optional<double>("voxel_size_m", m.voxel_size_m, {0.0, 10.0, true});
     m.max_points = map->optional<std::uint32_t>("max_points", m.max_points, {1, 4000000000U});
+    m.slice_resolution_m = map->optional<double>("slice_resolution_m", m.slice_resolution_m, {0.005, 10.0});
+    m.slice_obstacle_min_height_m =
+        map->optional<double>("slice_obstacle_min_height_m", m.slice_obstacle_min_height_m, {-0.9, 100.0});
+    m.slice_obstacle_max_height_m =
+        map->optional<double>("slice_obstacle_max_height_m", m.slice_obstacle_max_height_m, {-100.0, 100.0});
+    if (m.slice_obstacle_max_height_m < m.slice_obstacle_min_height_m) {
+      map->fail_at("slice_obstacle_max_height_m", "is below slice_obstacle_min_height_m",
+                   "a height >= slice_obstacle_min_height_m");
+    }
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("odometry")) {
@@ -612,6 +621,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     d.commands = map->optional<bool>("commands", d.commands);
     d.cameras = map->optional<bool>("cameras", d.cameras);
     d.camera_max_rate_hz = map->optional<double>("camera_max_rate_hz", d.camera_max_rate_hz, {0.0, 1000.0});
+    d.occupancy_grid = map->optional<bool>("occupancy_grid", d.occupancy_grid);
   }
 
   root.finish();

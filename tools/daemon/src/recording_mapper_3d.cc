@@ -12,6 +12,7 @@
 #include "cairn/core/device_clock_model.h"
 #include "cairn/core/mcap_reader.h"
 #include "cairn/core/point_cloud.h"
+#include "cairn/daemon/occupancy_image.h"
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/daemon/sweep_odometry.h"
 #include "cairn/drivers/can/track_encoder_decoder.h"
@@ -24,6 +25,7 @@
 #include "cairn/drivers/xsens/xsens_mtdata2_decoder.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
 #include "cairn/daemon/velodyne_source_options.h"
+#include "cairn/mapping/occupancy_slice.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
 
@@ -79,6 +81,9 @@ class Mapper final : public drivers::XbusFrameSink {
       map.min_range_m = lidar.lidar ? lidar.lidar->min_range_m : 0.3;
       map.max_range_m = lidar.lidar ? lidar.lidar->max_range_m : 120.0;
       map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(map);
+      slice_.resolution_m = profile.mapping.slice_resolution_m;
+      slice_.obstacle_min_height_m = profile.mapping.slice_obstacle_min_height_m;
+      slice_.obstacle_max_height_m = profile.mapping.slice_obstacle_max_height_m;
     }
   }
 
@@ -133,6 +138,11 @@ class Mapper final : public drivers::XbusFrameSink {
     try {
       std::filesystem::create_directories(options_.map_dir);
       mapping::write_ply_binary(options_.map_dir / "map.ply", *map_);
+      const mapping::OccupancySlice slice = mapping::make_occupancy_slice(*map_, slice_);
+      if (slice.width > 0) {
+        write_occupancy_image(slice, options_.map_dir, "occupancy");
+        result_.slice_cells = {slice.width, slice.height};
+      }
     } catch (const std::exception& e) {
       return Error{std::string("writing the map: ") + e.what()};
     }
@@ -202,6 +212,7 @@ class Mapper final : public drivers::XbusFrameSink {
   Eigen::Vector3d sensor_origin_;
   std::deque<Time> imu_times_;
   std::unique_ptr<mapping::VoxelPointCloudAccumulator> map_;
+  mapping::OccupancySliceOptions slice_;
   RecordingMapper3dResult result_;
 };
 

@@ -13,6 +13,10 @@
 //                                                 odometry: motion-compensated, base frame at the sweep
 //                                                 end), layout in point_cloud2_layout.h
 //   /map/points         sensor_msgs/PointCloud2   RELIABLE, TRANSIENT_LOCAL, depth 1: voxel map, frame "map"
+//   /map                nav_msgs/OccupancyGrid    RELIABLE, TRANSIENT_LOCAL, depth 1: with /map/points (same
+//                                                 period), the 2D slice of the voxel map
+//                                                 (mapping/occupancy_slice.h; bands from the profile's
+//                                                 mapping.slice_* keys); dds.occupancy_grid false: off
 //   /odom               nav_msgs/Odometry         RELIABLE depth 10: the wheel-inertial odometry at IMU rate
 //                                                 (publish_odometry), frame "odom", child base_frame
 //   /tf                 tf2_msgs/TFMessage        RELIABLE depth 100, with every /odom sample: map -> odom
@@ -84,6 +88,7 @@ struct DdsOutletStats {
   std::uint64_t tf_published = 0;
   std::uint64_t lidar_odometry_published = 0;
   std::uint64_t paths_published = 0;
+  std::uint64_t grids_published = 0;
   std::uint64_t imu_published = 0;
   std::uint64_t commands_received = 0;
   std::uint64_t acks_published = 0;

@@ -164,6 +164,10 @@ struct RealtimeOptions {
 struct MappingOptions {
   double voxel_size_m = 0.05;      // point cloud accumulator voxel filter
   std::uint32_t max_points = 20000000;
+  // The 2D slice (rt/map, `cairn map --map-dir`): map-frame heights relative to the base at the start.
+  double slice_resolution_m = 0.05;
+  double slice_obstacle_min_height_m = 0.1;
+  double slice_obstacle_max_height_m = 1.5;
 };
 
 // The odometry cairnd runs (sweep_odometry.h): wheel-inertial odometry on the first xsens_mti IMU and
@@ -191,6 +195,7 @@ struct DdsOptions {
   bool commands = true;              // subscribe rt/cairn/command, answer on rt/cairn/command_ack
   bool cameras = true;               // rt/camera/<source>/compressed for every v4l2_camera source
   double camera_max_rate_hz = 5.0;   // each camera topic at most this often; 0: every frame
+  bool occupancy_grid = true;        // rt/map (2D slice) with every rt/map/points
 };
 
 struct RobotProfile {

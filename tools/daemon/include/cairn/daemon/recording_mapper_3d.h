@@ -14,11 +14,14 @@
 // Outputs: one T_local_base per sweep end; optionally T_local_base at every IMU sample time from the
 // LIO's continuous trajectory (pose_at, after the sweep covering it was registered); optionally the
 // merged map: every registered sweep, each point placed by the LIO trajectory at its own time, into a
-// VoxelPointCloudAccumulator (the profile's mapping.voxel_size_m / max_points) written as map.ply.
+// VoxelPointCloudAccumulator (the profile's mapping.voxel_size_m / max_points) written as map.ply, and
+// its 2D slice (mapping/occupancy_slice.h, the profile's mapping.slice_* keys) as occupancy.png +
+// occupancy.yaml (occupancy_image.h).
 //
 // Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is not
 // constant_speed (index pulses / CAN encoder angles are not replayed here), and Ouster lidars.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -55,6 +58,7 @@ struct RecordingMapper3dResult {
   std::uint64_t track_samples = 0;
   std::uint64_t decode_errors = 0;        // lidar packets, Xbus frames and CAN frames rejected
   std::size_t map_points = 0;             // voxels in map.ply
+  std::array<std::uint32_t, 2> slice_cells{0, 0};  // width, height of occupancy.png (0: none written)
   double recording_duration_s = 0.0;      // first to last message used
   double wall_time_s = 0.0;
   double solve_time_s = 0.0;              // sum of the LIO solve times
