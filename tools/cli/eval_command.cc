@@ -1,6 +1,8 @@
-// cairn eval: trajectory metrics (Kümmerle relations, ATE, RPE) and benchmark helpers (relations from a
-// reference, reference / odometry trajectories of a CARMEN log, odometry degradation).
+// cairn eval: trajectory metrics (Kümmerle relations, ATE, RPE), map accuracy against a world mesh,
+// trajectory figures, and benchmark helpers (relations from a reference, reference / odometry
+// trajectories of a CARMEN log, odometry degradation).
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -13,12 +15,16 @@
 
 #include "cairn/drivers/carmen/carmen_log_reader.h"
 #include "cairn/mapping/evaluation/absolute_trajectory_error.h"
+#include "cairn/mapping/evaluation/map_accuracy.h"
 #include "cairn/mapping/evaluation/odometry_degradation.h"
 #include "cairn/mapping/evaluation/pose_relations.h"
 #include "cairn/mapping/evaluation/relative_displacement_error.h"
 #include "cairn/mapping/evaluation/relative_pose_error.h"
+#include "cairn/mapping/evaluation/triangle_mesh.h"
 #include "cairn/mapping/evaluation/tum_trajectory.h"
+#include "cairn/mapping/point_cloud_ply.h"
 #include "commands.h"
+#include "eval_plot.h"
 
 namespace cairn::cli {
 namespace {
@@ -184,6 +190,115 @@ int run_rpe(const RpeArguments& a) {
   return 0;
 }
 
+// ---- map-accuracy --------------------------------------------------------------------------------
+
+struct MapAccuracyArguments {
+  std::string map;
+  std::string world;
+  mapping::MapAccuracyOptions options;
+  bool json = false;
+};
+
+int run_map_accuracy(const MapAccuracyArguments& a) {
+  const std::vector<mapping::VoxelPoint> cloud = mapping::read_ply(a.map);
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(cloud.size());
+  for (const mapping::VoxelPoint& p : cloud) points.push_back(p.position_in_map.cast<double>());
+  const mapping::TriangleMesh mesh = mapping::read_obj(a.world);
+  if (mesh.triangles.empty()) throw std::runtime_error("world mesh '" + a.world + "' has no faces");
+  const mapping::MapAccuracy m = mapping::evaluate_map_accuracy(points, mesh, a.options);
+  const bool bounded = std::isfinite(a.options.max_distance_m);
+  if (a.json) {
+    nlohmann::json accuracy = to_json(m.distance_m);
+    accuracy["what"] = "distance from each map point to the nearest world-mesh triangle";
+    nlohmann::json j{{"map_points", m.map_points},
+                     {"outliers", m.outliers},
+                     {"max_distance_m", bounded ? nlohmann::json(a.options.max_distance_m) : nlohmann::json(nullptr)},
+                     {"accuracy_m", accuracy},
+                     {"fraction_within_m", {{"0.05", m.fraction_within_5cm}, {"0.10", m.fraction_within_10cm},
+                                            {"0.20", m.fraction_within_20cm}}},
+                     {"completeness",
+                      {{"what", "fraction of area-uniform world-mesh surface samples with a map point within radius_m"},
+                       {"fraction", m.completeness},
+                       {"radius_m", a.options.completeness_radius_m},
+                       {"surface_samples", m.surface_samples},
+                       {"seed", a.options.seed}}},
+                     {"mesh", {{"vertices", mesh.vertices.size()}, {"triangles", mesh.triangles.size()},
+                               {"area_m2", m.mesh_area_m2}}}};
+    fmt::print("{}\n", j.dump(2));
+    return 0;
+  }
+  fmt::print("map accuracy of {} map points against {} ({} triangles, {:.1f} m^2)\n", m.map_points, a.world,
+             mesh.triangles.size(), m.mesh_area_m2);
+  fmt::print("accuracy (map point -> nearest mesh triangle, {} points{}):\n", m.distance_m.count,
+             bounded ? fmt::format(", {} outliers beyond {} m left out", m.outliers, a.options.max_distance_m) : "");
+  print_stats("distance", m.distance_m, "m");
+  fmt::print("  within 5 cm {:.1f}%  10 cm {:.1f}%  20 cm {:.1f}% of all map points\n", 100.0 * m.fraction_within_5cm,
+             100.0 * m.fraction_within_10cm, 100.0 * m.fraction_within_20cm);
+  fmt::print("completeness (mesh surface samples with a map point within {} m): {:.1f}% of {} samples (seed {})\n",
+             a.options.completeness_radius_m, 100.0 * m.completeness, m.surface_samples, a.options.seed);
+  return 0;
+}
+
+// ---- plot ----------------------------------------------------------------------------------------
+
+struct PlotArguments {
+  std::string estimate;
+  std::string reference;
+  std::string output_prefix;
+  std::string align = "se2";
+  double rpe_window_s = 0.5;
+  AssociationArguments association;
+};
+
+int run_plot(const PlotArguments& a) {
+  const mapping::Trajectory3d est = or_fail(mapping::read_tum_trajectory_file(a.estimate), "estimate");
+  const mapping::Trajectory3d ref = or_fail(mapping::read_tum_trajectory_file(a.reference), "reference");
+  mapping::AbsoluteTrajectoryErrorOptions o;
+  o.association = a.association.options();
+  o.alignment = a.align == "se3" ? mapping::AlignmentKind::kSe3
+                : a.align == "none" ? mapping::AlignmentKind::kNone
+                                    : mapping::AlignmentKind::kSe2;
+  const mapping::AbsoluteTrajectoryError e = or_fail(mapping::absolute_trajectory_error(est, ref, o), "ate");
+  TrajectoryPlotData data;
+  data.title = fmt::format("{} vs {}: ATE rmse {:.3f} m, max {:.3f} m over {} poses (alignment {})",
+                           std::filesystem::path(a.estimate).filename().string(),
+                           std::filesystem::path(a.reference).filename().string(), e.translation_m.rmse,
+                           e.translation_m.max, e.translation_m.count, a.align);
+  for (const mapping::StampedPose3d& p : ref) data.reference_xy.push_back(p.T_world_sensor.translation().head<2>());
+  const Time start = est[e.pairs.front().first].stamp;
+  for (std::size_t k = 0; k < e.pairs.size(); ++k) {
+    const Eigen::Vector3d aligned = e.T_reference_estimate * est[e.pairs[k].first].T_world_sensor.translation();
+    data.estimate_xy.push_back(aligned.head<2>());
+    data.estimate_error_m.push_back(e.translation_errors_m[k]);
+    data.ate_over_time_m.push_back({(est[e.pairs[k].first].stamp - start).to_seconds(), e.translation_errors_m[k]});
+  }
+  std::string rpe_note = "no RPE line";
+  if (a.rpe_window_s > 0.0) {
+    mapping::RelativePoseErrorOptions r;
+    r.association = a.association.options();
+    r.window_s = a.rpe_window_s;
+    // A trajectory shorter than the window has no RPE pair: the figure then shows the ATE alone.
+    if (const Result<mapping::RelativePoseError> rpe = mapping::relative_pose_error(est, ref, r)) {
+      for (std::size_t k = 0; k < rpe->translation_errors_m.size(); ++k) {
+        data.rpe_over_time_m.push_back(
+            {(est[rpe->pair_start_estimates[k]].stamp - start).to_seconds(), rpe->translation_errors_m[k]});
+      }
+      data.rpe_label = fmt::format("RPE translation over {} s (at window start)", a.rpe_window_s);
+      rpe_note = fmt::format("RPE {} s over {} pairs", a.rpe_window_s, rpe->pairs);
+    } else {
+      rpe_note = "no RPE line: " + rpe.error().message;
+    }
+  }
+  const std::string top = a.output_prefix + "-top.png";
+  const std::string error = a.output_prefix + "-error.png";
+  write_trajectory_top_view_png(top, data);
+  write_error_over_time_png(error, data);
+  fmt::print("{} poses (alignment {}, ATE rmse {:.4f} m; {}) plotted to {} and {}\n", e.translation_m.count, a.align,
+             e.translation_m.rmse, rpe_note, top, error);
+  return 0;
+}
+
 // ---- make-relations --------------------------------------------------------------------------------
 
 struct MakeRelationsArguments {
@@ -316,7 +431,8 @@ int run_degrade(const DegradeArguments& a) {
 }  // namespace
 
 void add_eval_command(CLI::App& app, Action& run) {
-  auto* eval = app.add_subcommand("eval", "Trajectory metrics (relations, ATE, RPE) and 2D benchmark helpers");
+  auto* eval = app.add_subcommand(
+      "eval", "Trajectory metrics (relations, ATE, RPE), map accuracy, trajectory plots and 2D benchmark helpers");
   eval->require_subcommand(1);
 
   {
@@ -351,6 +467,43 @@ void add_eval_command(CLI::App& app, Action& run) {
     add_association_options(cmd, a->association);
     cmd->add_flag("--json", a->json, "Print JSON");
     cmd->callback([a, &run] { run = [a] { return run_rpe(*a); }; });
+  }
+  {
+    auto* cmd = eval->add_subcommand("map-accuracy",
+                                     "Map point cloud (PLY) against the world mesh (OBJ): accuracy and completeness");
+    auto a = std::make_shared<MapAccuracyArguments>();
+    cmd->add_option("map", a->map, "Map point cloud (cairn PLY, e.g. map.ply)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("world", a->world, "World mesh (OBJ with v/f lines, e.g. cairn-sim --world-mesh)")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--max-distance", a->options.max_distance_m,
+                    "Map points farther from the mesh are outliers, left out of the distance statistics (m)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--completeness-radius", a->options.completeness_radius_m,
+                    "A surface sample is covered by a map point this close (m, default 0.10)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--surface-samples", a->options.surface_samples,
+                    "Area-uniform mesh samples for completeness (default 200000)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", a->options.seed, "Seed of the surface samples (default 1)");
+    cmd->add_flag("--json", a->json, "Print JSON");
+    cmd->footer("accuracy: distance from every map point to the nearest mesh triangle (exact);\n"
+                "completeness: fraction of the mesh surface (area-uniform samples) with a map point nearby.");
+    cmd->callback([a, &run] { run = [a] { return run_map_accuracy(*a); }; });
+  }
+  {
+    auto* cmd = eval->add_subcommand("plot", "PNG figures of a trajectory against its reference (top view, error over time)");
+    auto a = std::make_shared<PlotArguments>();
+    cmd->add_option("estimate", a->estimate, "Estimated trajectory (TUM)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("reference", a->reference, "Reference trajectory (TUM)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("-o,--output", a->output_prefix, "Prefix of the figures: PREFIX-top.png and PREFIX-error.png")
+        ->required();
+    cmd->add_option("--alignment,--align", a->align, "Alignment: se2 (default), se3, none")
+        ->check(CLI::IsMember({"se2", "se3", "none"}));
+    cmd->add_option("--rpe-window-s", a->rpe_window_s, "Window of the RPE line in the error figure (0: none)")
+        ->check(CLI::NonNegativeNumber);
+    add_association_options(cmd, a->association);
+    cmd->callback([a, &run] { run = [a] { return run_plot(*a); }; });
   }
   {
     auto* cmd = eval->add_subcommand("make-relations", "Relations (i, i + step) from a reference TUM trajectory");

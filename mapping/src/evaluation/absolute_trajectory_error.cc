@@ -29,6 +29,7 @@ Result<AbsoluteTrajectoryError> absolute_trajectory_error(const Trajectory3d& es
   out.T_reference_estimate = *alignment;
   out.unmatched = associated->unmatched;
   out.association = associated->used;
+  out.pairs = associated->pairs;
   std::vector<double> rotation_errors;
   for (const auto& [e, r] : associated->pairs) {
     const Rigid3d aligned = *alignment * estimate[e].T_world_sensor;

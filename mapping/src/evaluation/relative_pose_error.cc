@@ -1,6 +1,7 @@
 #include "cairn/mapping/evaluation/relative_pose_error.h"
 
 #include <algorithm>
+#include <utility>
 #include <vector>
 
 #include "cairn/mapping/evaluation/absolute_trajectory_error.h"
@@ -15,6 +16,7 @@ Result<RelativePoseError> relative_pose_error(const Trajectory3d& estimate, cons
   const auto& pairs = associated->pairs;
   std::vector<double> translation;
   std::vector<double> rotation;
+  std::vector<std::size_t> starts;
   const Duration window = Duration::seconds(options.window_s);
   std::size_t j = 0;
   for (std::size_t i = 0; i < pairs.size(); ++i) {
@@ -29,6 +31,7 @@ Result<RelativePoseError> relative_pose_error(const Trajectory3d& estimate, cons
     const Rigid3d ref = reference[pairs[i].second].T_world_sensor.inverse() * reference[pairs[j].second].T_world_sensor;
     const Rigid3d e = ref.inverse() * est;
     translation.push_back(e.translation().norm());
+    starts.push_back(pairs[i].first);
     rotation.push_back(rotation_angle_deg(e.rotation()));
   }
   if (translation.empty()) return Error{"no pose pair spans the requested delta or window"};
@@ -37,6 +40,8 @@ Result<RelativePoseError> relative_pose_error(const Trajectory3d& estimate, cons
   out.association = associated->used;
   out.translation_m = summarize_errors(translation);
   out.rotation_deg = summarize_errors(rotation);
+  out.translation_errors_m = std::move(translation);
+  out.pair_start_estimates = std::move(starts);
   return out;
 }
 

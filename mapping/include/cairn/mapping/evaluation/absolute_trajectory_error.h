@@ -4,6 +4,8 @@
 // per-pose error is |p_ref - T p_est| (metres) and the heading error the angle of R_ref^-1 T R_est
 // (degrees).
 
+#include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "cairn/core/result.h"
@@ -27,6 +29,7 @@ struct AbsoluteTrajectoryError {
   std::size_t unmatched = 0;        // estimated poses without a reference pose (by stamp)
   TrajectoryAssociation association = TrajectoryAssociation::kByIndex;
   std::vector<double> translation_errors_m;  // one per associated pose, estimate order
+  std::vector<std::pair<std::size_t, std::size_t>> pairs;  // (estimate, reference) index of each of those errors
 };
 
 Result<AbsoluteTrajectoryError> absolute_trajectory_error(const Trajectory3d& estimate, const Trajectory3d& reference,

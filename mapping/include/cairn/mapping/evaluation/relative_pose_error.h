@@ -6,6 +6,7 @@
 // run past the end are dropped). No alignment is needed (relative motions are frame-free).
 
 #include <cstddef>
+#include <vector>
 
 #include "cairn/core/result.h"
 #include "cairn/mapping/evaluation/error_statistics.h"
@@ -25,6 +26,8 @@ struct RelativePoseError {
   ErrorStatistics rotation_deg;
   std::size_t pairs = 0;
   TrajectoryAssociation association = TrajectoryAssociation::kByIndex;
+  std::vector<double> translation_errors_m;       // one per pair, in pair order
+  std::vector<std::size_t> pair_start_estimates;  // estimate index of each pair's first pose
 };
 
 // Error if association fails, delta is 0 (without a window) or no pair exists.
