@@ -80,7 +80,16 @@ BoundedQueue::PushOutcome BoundedQueue::push(std::uint32_t handle, std::uint32_t
 bool BoundedQueue::push_blocking(std::uint32_t handle, const std::atomic<bool>& stop) {
   std::uint32_t unused = kNil;
   int attempts = 0;
-  while (push(handle, unused) == PushOutcome::kFull) {
+  bool counted = false;
+  while (true) {
+    // Back pressure waits for room whatever the policy: a drop-oldest queue must not evict here.
+    const bool full = tail_.load(std::memory_order_relaxed) - head_.load(std::memory_order_acquire) >= depth_limit_;
+    if (!full || policy_ == QueueOverflowPolicy::kNeverDrop) {
+      if (push(handle, unused) != PushOutcome::kFull) return true;  // never-drop: push() raised the alarm
+    } else if (!counted) {
+      full_events_.store(full_events_.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+      counted = true;
+    }
     if (stop.load(std::memory_order_relaxed)) return false;
     // Back off: spin a little, then yield the CPU to the consumer.
     if (++attempts < 64) {
@@ -89,7 +98,6 @@ bool BoundedQueue::push_blocking(std::uint32_t handle, const std::atomic<bool>& 
       std::this_thread::sleep_for(std::chrono::microseconds(50));
     }
   }
-  return true;
 }
 
 std::optional<std::uint32_t> BoundedQueue::pop() {

@@ -69,6 +69,37 @@ TEST(BoundedQueue, NeverDropLosesNothingUnderASlowConsumer) {
   EXPECT_LE(s.high_water, 64u);
 }
 
+// Replay at maximum speed pushes lidar packets with back pressure: the drop-oldest queue then waits for
+// its consumer instead of evicting.
+TEST(BoundedQueue, BackPressureOnADropOldestQueueWaitsInsteadOfEvicting) {
+  BoundedQueue q("lidar", 2, QueueOverflowPolicy::kDropOldest);
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(q.push_blocking(0, stop));
+  ASSERT_TRUE(q.push_blocking(1, stop));
+  std::atomic<bool> third_pushed{false};
+  std::thread producer([&] {
+    EXPECT_TRUE(q.push_blocking(2, stop));
+    third_pushed.store(true);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_FALSE(third_pushed.load()) << "push_blocking evicted instead of waiting";
+  EXPECT_EQ(q.pop().value(), 0u);
+  producer.join();
+  EXPECT_TRUE(third_pushed.load());
+  EXPECT_EQ(q.pop().value(), 1u);
+  EXPECT_EQ(q.pop().value(), 2u);
+  const QueueStats s = q.stats();
+  EXPECT_EQ(s.dropped, 0u);
+  EXPECT_EQ(s.pushed, 3u);
+  EXPECT_EQ(s.full_events, 1u);
+  // A stop request ends the wait without pushing.
+  ASSERT_TRUE(q.push_blocking(3, stop));
+  ASSERT_TRUE(q.push_blocking(4, stop));
+  stop.store(true);
+  EXPECT_FALSE(q.push_blocking(5, stop));
+  EXPECT_EQ(q.stats().dropped, 0u);
+}
+
 TEST(BoundedQueue, DropOldestKeepsOrderAndAccountsEveryElementUnderConcurrency) {
   constexpr std::uint32_t kCount = 200000;
   BoundedQueue q("lidar", 32, QueueOverflowPolicy::kDropOldest);

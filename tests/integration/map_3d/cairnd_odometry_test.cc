@@ -47,11 +47,11 @@ class CairndOdometry : public ::testing::Test {
               0);
   }
   // ctest runs each test in its own process: a test replays only what it needs.
-  static void replay(const char* run) {
+  static void replay(const char* run, const char* mode = "--lockstep") {
     const fs::path out = *dir_ / run;
     fs::create_directories(out);
     ASSERT_EQ(run_to_completion({kCairnd.string(), "--config", (kSource / "config/profiles/sim.yaml").string(),
-                                 "--replay", recording_.string(), "--lockstep", "--output-dir", out.string()},
+                                 "--replay", recording_.string(), mode, "--output-dir", out.string()},
                                 out / "cairnd"),
               0)
         << read_file(out / "cairnd.stderr");
@@ -88,6 +88,20 @@ TEST_F(CairndOdometry, RegistersEverySweepMapsItAtItsOdometryPoseAndRepeatsExact
   EXPECT_EQ(s["odometry"]["trajectory"], "trajectory.tum");
   EXPECT_EQ(trajectory("a").size(), lidar["sweeps_queued"].get<std::size_t>());
   EXPECT_GT(s["map"]["voxels"].get<int>(), 10000);
+}
+
+// At maximum speed the decoders outrun the odometry: back pressure must hold the replay, never drop, and
+// every sweep still reaches the map at its odometry pose.
+TEST_F(CairndOdometry, MaxSpeedReplayDropsNothingAndMapsEverySweep) {
+  ASSERT_NO_FATAL_FAILURE(replay("fast", "--max-speed"));
+  const nlohmann::json s = nlohmann::json::parse(read_file(*dir_ / "fast" / "summary.json"));
+  for (const auto& [name, q] : s["queues"].items()) EXPECT_EQ(q["dropped"].get<int>(), 0) << name;
+  const int decoded = s["lidar"]["decode.vlp16"]["sweeps"].get<int>();
+  EXPECT_GE(decoded, 5);
+  EXPECT_EQ(s["map"]["sweeps"].get<int>(), decoded);
+  // The IMU thread may start a little behind the lidar: at most the first sweep before initialisation.
+  EXPECT_LE(s["map"]["sweeps_at_origin"].get<int>(), 1);
+  EXPECT_EQ(s["map"]["sweeps_at_origin"].get<int>() + s["map"]["sweeps_at_odometry_pose"].get<int>(), decoded);
 }
 
 TEST_F(CairndOdometry, AgreesWithTheOfflinePipelineAndFollowsTheGroundTruth) {

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cairn/core/bounded_queue.h"
+#include "cairn/core/latency_histogram.h"
 #include "cairn/core/logging.h"
 #include "cairn/core/object_pool.h"
 #include "cairn/core/packet_pool.h"
@@ -117,6 +118,13 @@ QueueOverflowPolicy to_queue_policy(OverflowPolicy p) {
   return p == OverflowPolicy::kNeverDrop ? QueueOverflowPolicy::kNeverDrop : QueueOverflowPolicy::kDropOldest;
 }
 
+nlohmann::json latency_json(const LatencyHistogram& h) {
+  return {{"count", h.count()},
+          {"p50", h.quantile(0.5).to_seconds() * 1e6},
+          {"p99", h.quantile(0.99).to_seconds() * 1e6},
+          {"max", h.max().to_seconds() * 1e6}};
+}
+
 OdometrySample odometry_sample(const estimation::OdometryState& state) {
   OdometrySample o;
   o.stamp = state.time;
@@ -154,6 +162,8 @@ struct Pipeline {
   BoundedQueue* sweep_queue = nullptr;
   // Fed by the measurement thread (IMU, tracks) and the mapping thread (sweeps); outlives both.
   std::unique_ptr<SweepOdometry> odometry;
+  LatencyHistogram imu_update_time;     // add_imu + handing the pose to the outlet (measurement thread)
+  LatencyHistogram imu_to_pose_latency; // live: IMU bytes received -> pose handed to the outlet
   std::vector<std::unique_ptr<StageThread>> decoders;
   std::vector<NamedStage<VelodyneStage>> velodyne_stages;
   std::vector<NamedStage<OusterStage>> ouster_stages;
@@ -188,14 +198,16 @@ struct Pipeline {
 
   // Lockstep: every element pushed anywhere has been fully processed. Completion is counted after a
   // stage's downstream pushes, so reading all completions before all pushes makes equality exact.
+  bool drained() const {
+    std::uint64_t completed = 0;
+    for (const auto& q : queues) completed += q->completed_count();
+    std::uint64_t pushed = 0;
+    for (const auto& q : queues) pushed += q->pushed_count();
+    return completed == pushed;
+  }
   void wait_drained() const {
     int spins = 0;
-    while (true) {
-      std::uint64_t completed = 0;
-      for (const auto& q : queues) completed += q->completed_count();
-      std::uint64_t pushed = 0;
-      for (const auto& q : queues) pushed += q->pushed_count();
-      if (completed == pushed) return;
+    while (!drained()) {
       if (++spins > 100) std::this_thread::yield();
     }
   }
@@ -298,9 +310,11 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     WakeSignal* mapping_wake = p.mapping ? &p.mapping->wake_signal() : nullptr;
     if (p.dds || p.odometry) {
       sink->on_imu([outlet = p.dds.get(), odometry = p.odometry.get(), odometry_imu, mapping_wake,
-                    lockstep = o.lockstep](const std::string& source, const Stamped<ImuSample>& s) {
+                    lockstep = o.lockstep, live = !replaying, update_time = &p.imu_update_time,
+                    imu_to_pose = &p.imu_to_pose_latency](const std::string& source, const Stamped<ImuSample>& s) {
         if (outlet != nullptr) outlet->publish_imu(s.value, source, s.time);
         if (odometry == nullptr || source != odometry_imu) return;
+        const Time started = monotonic_now();
         ImuSample sample = s.value;
         sample.receive_time = s.time;  // the host time the stage mapped it to, as the lidar points' times
         if (!odometry->add_imu(sample)) return;
@@ -309,6 +323,9 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
             outlet->publish_odometry(odometry_sample(*state));
           }
         }
+        const Time done = monotonic_now();
+        update_time->record(done - started);
+        if (live) imu_to_pose->record(done - s.value.receive_time);
         if (mapping_wake == nullptr || !odometry->needs_registration_at(s.time)) return;
         mapping_wake->notify();
         if (lockstep && !odometry->wait_until_registered_through(s.time, Duration::seconds(30.0))) {
@@ -633,7 +650,9 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                             {"imu_rejected", w.imu_rejected}, {"track_samples", w.track_samples},
                             {"track_rejected", w.track_rejected}, {"keyframes", w.keyframes}, {"solves", w.solves},
                             {"rest_keyframes", w.rest_keyframes}}},
-        {"trajectory", p.mapping_stage && o.write_map ? "trajectory.tum" : ""}};
+        {"trajectory", p.mapping_stage && o.write_map ? "trajectory.tum" : ""},
+        {"imu_update_us", latency_json(p.imu_update_time)}};
+    if (!o.replay) j["odometry"]["imu_to_pose_us"] = latency_json(p.imu_to_pose_latency);
   }
   if (p.recorder_stage) {
     const RecorderStats r = p.recorder_stage->stats();
@@ -714,6 +733,14 @@ void print_human_summary(const nlohmann::json& s, const HealthSnapshot& h, Durat
                s["odometry"]["trajectory"].get<std::string>().empty()
                    ? ""
                    : ", poses written to " + s["odometry"]["trajectory"].get<std::string>());
+    const auto& u = s["odometry"]["imu_update_us"];
+    fmt::print("  odometry latency  IMU sample -> pose p50 {:.0f} us p99 {:.0f} us (update){}\n", u["p50"].get<double>(),
+               u["p99"].get<double>(),
+               s["odometry"].contains("imu_to_pose_us")
+                   ? fmt::format(", bytes received -> pose p50 {:.0f} us p99 {:.0f} us",
+                                 s["odometry"]["imu_to_pose_us"]["p50"].get<double>(),
+                                 s["odometry"]["imu_to_pose_us"]["p99"].get<double>())
+                   : std::string());
   }
   if (s.contains("recording")) {
     const auto& r = s["recording"];
@@ -824,6 +851,18 @@ int run_daemon(const DaemonOptions& options) {
     }
   }
 
+  // A replay that reached its end: let every stage finish what it was handed (stages waiting on back
+  // pressure would drop it once the sources stop); a signal cuts this short.
+  if (stop_signal == 0 && p.replay && p.replay->finished()) {
+    const timespec poll{0, 5 * 1000 * 1000};
+    while (!p.drained()) {
+      const int sig = sigtimedwait(&signals, nullptr, &poll);
+      if (sig == SIGINT || sig == SIGTERM) {
+        stop_signal = sig;
+        break;
+      }
+    }
+  }
   const Time stopping = monotonic_now();
   (void)notifier.stopping();
   if (stop_signal != 0) log->info("{} received: draining and stopping", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");

@@ -53,7 +53,8 @@ class BoundedQueue {
   // Non-blocking push. On kPushedEvictedOldest, `evicted` receives the handle the producer now owns.
   PushOutcome push(std::uint32_t handle, std::uint32_t& evicted);
 
-  // Never-drop producer path: retries until accepted or `stop` becomes true (returns false then).
+  // Back-pressure producer path (never-drop queues; any queue while replaying at maximum speed): waits
+  // for room until accepted or `stop` becomes true (returns false then). Never evicts, whatever the policy.
   bool push_blocking(std::uint32_t handle, const std::atomic<bool>& stop);
 
   std::optional<std::uint32_t> pop();
