@@ -197,13 +197,38 @@ struct MapAccuracyArguments {
   std::string world;
   mapping::MapAccuracyOptions options;
   bool json = false;
+  std::string trajectory;    // the map's trajectory (its frame), with
+  std::string ground_truth;  // the world-frame ground truth: the map is moved into the world first
+  std::string align = "se3";
 };
+
+// T_world_map from the map's trajectory and the ground truth: "first" puts the first pose on the ground
+// truth at that time (what the robot knows at the start), "se3"/"se2" fit the whole trajectory as ATE does.
+Rigid3d map_to_world(const MapAccuracyArguments& a) {
+  const mapping::Trajectory3d est = or_fail(mapping::read_tum_trajectory_file(a.trajectory), "trajectory");
+  const mapping::Trajectory3d ref = or_fail(mapping::read_tum_trajectory_file(a.ground_truth), "ground truth");
+  if (est.empty() || ref.empty()) throw std::runtime_error("map-accuracy: empty trajectory or ground truth");
+  if (a.align == "first") {
+    const auto nearest = std::min_element(ref.begin(), ref.end(), [&est](const auto& x, const auto& y) {
+      return std::abs((x.stamp - est.front().stamp).ns()) < std::abs((y.stamp - est.front().stamp).ns());
+    });
+    if (std::abs((nearest->stamp - est.front().stamp).to_seconds()) > 0.05) {
+      throw std::runtime_error("map-accuracy: no ground-truth pose within 50 ms of the first trajectory pose");
+    }
+    return nearest->T_world_sensor * est.front().T_world_sensor.inverse();
+  }
+  mapping::AbsoluteTrajectoryErrorOptions o;
+  o.association.mode = mapping::TrajectoryAssociation::kByStamp;
+  o.alignment = a.align == "se2" ? mapping::AlignmentKind::kSe2 : mapping::AlignmentKind::kSe3;
+  return or_fail(mapping::absolute_trajectory_error(est, ref, o), "alignment").T_reference_estimate;
+}
 
 int run_map_accuracy(const MapAccuracyArguments& a) {
   const std::vector<mapping::VoxelPoint> cloud = mapping::read_ply(a.map);
+  const Rigid3d T_world_map = a.trajectory.empty() ? Rigid3d() : map_to_world(a);
   std::vector<Eigen::Vector3d> points;
   points.reserve(cloud.size());
-  for (const mapping::VoxelPoint& p : cloud) points.push_back(p.position_in_map.cast<double>());
+  for (const mapping::VoxelPoint& p : cloud) points.push_back(T_world_map * Eigen::Vector3d(p.position_in_map.cast<double>()));
   const mapping::TriangleMesh mesh = mapping::read_obj(a.world);
   if (mesh.triangles.empty()) throw std::runtime_error("world mesh '" + a.world + "' has no faces");
   const mapping::MapAccuracy m = mapping::evaluate_map_accuracy(points, mesh, a.options);
@@ -486,6 +511,18 @@ void add_eval_command(CLI::App& app, Action& run) {
                     "Area-uniform mesh samples for completeness (default 200000)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--seed", a->options.seed, "Seed of the surface samples (default 1)");
+    auto* traj = cmd->add_option("--trajectory", a->trajectory,
+                                 "TUM trajectory in the map's frame (cairnd's trajectory.tum): with --ground-truth, "
+                                 "the map is moved into the world frame first")
+                     ->check(CLI::ExistingFile);
+    auto* gt = cmd->add_option("--ground-truth", a->ground_truth, "World-frame TUM ground truth (cairn-sim)")
+                   ->check(CLI::ExistingFile);
+    traj->needs(gt);
+    gt->needs(traj);
+    cmd->add_option("--align", a->align,
+                    "first: first pose on the ground truth; se3/se2: fitted over the whole trajectory as ATE")
+        ->check(CLI::IsMember({"first", "se3", "se2"}))
+        ->capture_default_str();
     cmd->add_flag("--json", a->json, "Print JSON");
     cmd->footer("accuracy: distance from every map point to the nearest mesh triangle (exact);\n"
                 "completeness: fraction of the mesh surface (area-uniform samples) with a map point nearby.");

@@ -156,6 +156,41 @@ TEST_F(EvalTools, MapAccuracyOfANoisyMeshSampleMatchesItsNoise) {
   EXPECT_NE(text.find("completeness (mesh surface samples with a map point within 0.1 m)"), std::string::npos) << text;
 }
 
+// A map in the odometry frame (the robot's start pose as origin) is moved into the world frame through
+// its trajectory and the ground truth before it is compared with the mesh.
+TEST_F(EvalTools, MapAccuracyMovesAnOdometryFrameMapIntoTheWorldThroughItsTrajectory) {
+  const mapping::TriangleMesh world = mapping::read_obj(dir_ / "world.obj");
+  const Result<mapping::Trajectory3d> truth = mapping::read_tum_trajectory_file((dir_ / "ramps.tum").string());
+  ASSERT_TRUE(truth.ok()) << truth.error().message;
+  ASSERT_GT(truth->size(), 100U);
+  // The odometry frame: the ground truth's pose at 0.5 s is its origin.
+  const Rigid3d T_world_odom = (*truth)[100].T_world_sensor;
+  const Rigid3d T_odom_world = T_world_odom.inverse();
+  std::vector<mapping::VoxelPoint> cloud;
+  for (const Eigen::Vector3d& s : mapping::sample_mesh_surface(world, 20000, 7)) {
+    mapping::VoxelPoint p;
+    p.position_in_map = (T_odom_world * s).cast<float>();
+    cloud.push_back(p);
+  }
+  mapping::write_ply_binary(dir_ / "odom_map.ply", cloud);
+  mapping::Trajectory3d in_odom;
+  for (std::size_t i = 100; i < truth->size(); i += 20) in_odom.push_back({(*truth)[i].stamp, T_odom_world * (*truth)[i].T_world_sensor});
+  ASSERT_TRUE(mapping::write_tum_trajectory_file((dir_ / "odom.tum").string(), in_odom).ok());
+
+  const auto rmse = [this](const std::string& extra) {
+    const fs::path out = dir_ / "moved.json";
+    EXPECT_EQ(run(cairn_command() + "eval map-accuracy '" + (dir_ / "odom_map.ply").string() + "' '" +
+                  (dir_ / "world.obj").string() + "' --surface-samples 1000 --json " + extra + " > '" + out.string() + "'"),
+              0);
+    return nlohmann::json::parse(read_text(out)).at("accuracy_m").at("rmse").get<double>();
+  };
+  const std::string with = "--trajectory '" + (dir_ / "odom.tum").string() + "' --ground-truth '" +
+                           (dir_ / "ramps.tum").string() + "'";
+  EXPECT_GT(rmse(""), 0.2);  // left in the odometry frame it misses the walls
+  EXPECT_LT(rmse(with + " --align first"), 1e-3);
+  EXPECT_LT(rmse(with + " --align se3"), 1e-3);
+}
+
 TEST_F(EvalTools, MapAccuracyNamesTheLineOfABadWorldMesh) {
   std::string obj = read_text(dir_ / "world.obj");
   std::size_t lines_before = 0;
