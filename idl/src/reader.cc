@@ -1,5 +1,9 @@
 #include "cairn/idl/dds/reader.h"
 
+#include <array>
+
+#include <dds/ddsi/ddsi_serdata.h>
+
 #include "dds_error.h"
 
 namespace cairn::idl::dds {
@@ -27,6 +31,24 @@ int Reader::take_loaned(void** samples, dds_sample_info_t* infos, std::size_t ma
 }
 
 void Reader::return_loan(void** samples, int n) { (void)dds_return_loan(reader_, samples, n); }
+
+Reader::SerializedTake Reader::take_serialized() {
+  SerializedTake taken;
+  while (true) {
+    std::array<ddsi_serdata*, kBatch> samples{};
+    std::array<dds_sample_info_t, kBatch> infos{};
+    const int n = dds_takecdr(reader_, samples.data(), static_cast<std::uint32_t>(kBatch), infos.data(), DDS_ANY_STATE);
+    if (n <= 0) return taken;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+      if (samples[i] == nullptr) continue;
+      if (infos[i].valid_data) {
+        ++taken.samples;
+        taken.bytes += ddsi_serdata_size(samples[i]);
+      }
+      ddsi_serdata_unref(samples[i]);  // takecdr hands out one reference per sample
+    }
+  }
+}
 
 std::uint32_t Reader::matched_writers() const {
   dds_subscription_matched_status_t s{};

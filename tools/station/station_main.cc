@@ -1,5 +1,6 @@
 // cairn-station: a ground-station tool on Cyclone DDS for a robot running cairnd.
-//   topics           what the robot offers (topic, type, writers, QoS)
+//   topics           what the robot offers (topic, type, writers, QoS, measured rate and bandwidth;
+//                    --json for a JSON array)
 //   echo TOPIC       print each sample of a ROS topic (/points, /map/points, /tf_static, /cairn/status,
 //                    /camera/<name>/compressed, ...)
 //                    as one JSON line (bulk data as size + CRC-32)
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -35,6 +37,7 @@
 #include "cairn/daemon/occupancy_image.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "station_messages.h"
+#include "topic_rate_meter.h"
 
 namespace dds = cairn::idl::dds;
 using cairn::Duration;
@@ -133,23 +136,53 @@ int run_echo(const CommonOptions& o, const std::string& ros_topic) {
   return 1;
 }
 
-int run_topics(const CommonOptions& o) {
+std::string reliability_name(dds::Reliability r) { return r == dds::Reliability::kReliable ? "reliable" : "best_effort"; }
+std::string durability_name(dds::Durability d) {
+  return d == dds::Durability::kTransientLocal ? "transient_local" : "volatile";
+}
+
+std::string bandwidth_text(double bytes_per_s) {
+  if (bytes_per_s >= 1e6) return fmt::format("{:.2f} MB/s", bytes_per_s / 1e6);
+  return fmt::format("{:.1f} kB/s", bytes_per_s / 1e3);
+}
+
+// Lists what other participants publish; with measure_s > 0 also each known topic's rate and bandwidth.
+int run_topics(const CommonOptions& o, double measure_s, bool as_json) {
   dds::Participant p(participant_options(o));
   const auto found = dds::discover_publications(p, Duration::seconds(o.timeout_s > 0 ? std::min(o.timeout_s, 3.0) : 3.0));
-  std::map<std::pair<std::string, std::string>, std::pair<int, std::string>> topics;
-  for (const auto& d : found) {
-    if (d.local || d.topic_name.rfind("DCPS", 0) == 0) continue;
-    const std::string qos = std::string(d.reliability == dds::Reliability::kReliable ? "reliable" : "best_effort") +
-                            (d.durability == dds::Durability::kTransientLocal ? " transient_local" : " volatile");
-    auto& e = topics[{d.topic_name, d.type_name}];
-    ++e.first;
-    e.second = qos;
+  const std::vector<cairn::station::OfferedTopic> topics = cairn::station::offered_topics(found);
+  std::vector<std::optional<cairn::station::TopicTraffic>> traffic(topics.size());
+  if (measure_s > 0.0) traffic = cairn::station::measure_topic_traffic(p, topics, Duration::seconds(measure_s));
+  nlohmann::json listed = nlohmann::json::array();
+  for (std::size_t i = 0; i < topics.size(); ++i) {
+    const auto& t = topics[i];
+    const std::string ros = t.dds_name.starts_with("rt/") ? t.dds_name.substr(2) : t.dds_name;
+    const auto& m = traffic[i];
+    if (as_json) {
+      nlohmann::json j = {{"topic", ros},
+                          {"dds_topic", t.dds_name},
+                          {"type", t.type_name},
+                          {"writers", t.writers},
+                          {"reliability", reliability_name(t.reliability)},
+                          {"durability", durability_name(t.durability)},
+                          {"measured_s", m ? measure_s : 0.0},
+                          {"samples", nullptr},
+                          {"rate_hz", nullptr},
+                          {"bytes_per_s", nullptr}};
+      if (m) {
+        j["samples"] = m->samples;
+        j["rate_hz"] = m->rate_hz;
+        j["bytes_per_s"] = m->bytes_per_s;
+      }
+      listed.push_back(std::move(j));
+      continue;
+    }
+    const std::string qos = reliability_name(t.reliability) + " " + durability_name(t.durability);
+    fmt::print("{:<24} {:<42} {} writer{:<2} {:<27} {:>10} {:>12}\n", ros, t.type_name, t.writers,
+               t.writers == 1 ? "" : "s", qos, m ? fmt::format("{:.1f} Hz", m->rate_hz) : "-",
+               m ? bandwidth_text(m->bytes_per_s) : "-");
   }
-  for (const auto& [key, value] : topics) {
-    const std::string ros = key.first.rfind("rt/", 0) == 0 ? key.first.substr(2) : key.first;
-    fmt::print("{:<24} {:<42} {} writer{} {}\n", ros, key.second, value.first, value.first == 1 ? "" : "s",
-               value.second);
-  }
+  if (as_json) std::cout << listed.dump(2) << std::endl;
   return topics.empty() ? 3 : 0;
 }
 
@@ -309,7 +342,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.require_subcommand(1);
 
-  auto* topics = app.add_subcommand("topics", "List the topics other participants publish");
+  auto* topics = app.add_subcommand("topics", "List the topics other participants publish, with their rates");
+  double measure_s = 2.0;
+  bool topics_json = false;
+  topics->add_option("--measure-s", measure_s, "Count samples this long per known topic (0 = list only)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  topics->add_flag("--json", topics_json, "Print a JSON array instead of the table");
   std::string echo_topic;
   auto* echo = app.add_subcommand("echo", "Print the samples of one topic as JSON lines");
   echo->add_option("topic", echo_topic, "ROS topic name, e.g. /points")->required();
@@ -335,7 +374,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*topics) return run_topics(o);
+    if (*topics) return run_topics(o, measure_s, topics_json);
     if (*echo) return run_echo(o, echo_topic);
     if (*status) return run_status(o, once);
     if (*command) return run_command(o, ca);

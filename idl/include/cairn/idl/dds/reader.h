@@ -1,6 +1,7 @@
 #pragma once
 // A DataReader. take_each() takes what has arrived (loaned samples: no copy, no allocation by the
 // caller) and calls `f(const T&)` per valid sample; wait() sleeps until data arrives or the timeout.
+// take_serialized() takes without deserialising, for tools that only count traffic.
 
 #include <array>
 #include <cstddef>
@@ -41,6 +42,14 @@ class Reader {
       return_loan(samples.data(), n);
     }
   }
+
+  // Takes everything that has arrived, still serialised (no sample is built): how many valid samples
+  // and their serialised size (CDR as Cyclone holds it, encapsulation header included).
+  struct SerializedTake {
+    std::size_t samples = 0;
+    std::uint64_t bytes = 0;
+  };
+  SerializedTake take_serialized();
 
   std::uint32_t matched_writers() const;
   dds_entity_t handle() const { return reader_; }
