@@ -36,6 +36,7 @@
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/drivers/camera/camera_frame_record.h"
 #include "cairn/drivers/camera/pixel_format.h"
+#include "../../support/loopback_namespace.h"
 #include "process_runner.h"
 
 namespace cairn::testing {
@@ -51,17 +52,6 @@ const fs::path kStation = fs::path(CAIRN_BINARY_DIR) / "tools/station/cairn-stat
 const fs::path kPeer = FASTDDS_PEER;
 const fs::path kLidarProfile = fs::path(CAIRN_SOURCE_DIR) / "tests/integration/daemon/profiles/lidar-only.yaml";
 const fs::path kLoopbackConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-loopback.xml";
-
-bool only_loopback() {
-  for (const auto& e : fs::directory_iterator("/sys/class/net")) {
-    if (e.path().filename() != "lo") return false;
-  }
-  return true;
-}
-
-#define REQUIRE_NAMESPACE()                                                                              \
-  if (!only_loopback()) GTEST_SKIP() << "DDS tests run only in a network namespace with just lo "        \
-                                        "(ctest runs them through tests/netns-run)"
 
 // The lidar test profile plus a dds section (the Cyclone loopback configuration, fast status/map).
 fs::path write_dds_profile(const fs::path& dir) {
@@ -111,7 +101,7 @@ fs::path simulate(const fs::path& dir, double seconds) {
 }
 
 TEST(DdsInterop, FastDdsSubscriberReceivesWhatCairndPublishedDuringAReplay) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-replay");
   const fs::path recording = simulate(dir, 3.0);
   const fs::path profile = write_dds_profile(dir);
@@ -267,7 +257,7 @@ bool same_transform(const json& sent, const json& got) {
 }
 
 TEST(DdsInterop, FastDdsSubscriberReceivesOdometryTfAndPathWhileCairndRunsItsOdometry) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-odometry");
   const fs::path recording = dir / "ramps.mcap";
   ASSERT_EQ(run_to_completion({CAIRN_SIM_BINARY, (fs::path(CAIRN_SOURCE_DIR) / "tools/sim/scenarios/ramps.yaml").string(),
@@ -446,7 +436,7 @@ std::map<std::uint32_t, RecordedJpeg> write_camera_recording(const fs::path& pro
 }
 
 TEST(DdsInterop, FastDdsSubscriberReceivesCameraImagesAsRecorded) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-camera");
   const fs::path profile_path = write_camera_profile(dir);
   const fs::path recording = dir / "cameras.mcap";
@@ -536,7 +526,7 @@ TEST(DdsInterop, FastDdsSubscriberReceivesCameraImagesAsRecorded) {
 // camera_max_rate_hz: the outlet takes at most that many frames a second per camera; the camera stage
 // skips the others before converting them.
 TEST(DdsInterop, CameraRateLimitThinsFramesBeforeConversion) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-camera-rate");
   const fs::path profile_path = write_camera_profile(dir, 2.0);
   const fs::path recording = dir / "cameras.mcap";
@@ -569,7 +559,7 @@ TEST(DdsInterop, CameraRateLimitThinsFramesBeforeConversion) {
 // IMU samples decoded by cairnd (here an Ouster IMU stream imported from a real capture) go out on /imu in
 // the source's frame; cairn-station receives samples equal to ones cairnd logged as published.
 TEST(DdsInterop, OusterImuSamplesArePublishedOnImu) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path pcap = fs::path(CAIRN_SHARED_DATA_DIR) / "ouster-sdk-test-pcaps/imu_zm_no_lidar.pcap";
   if (!fs::exists(pcap)) GTEST_SKIP() << "missing " << pcap;
   const fs::path dir = fresh_temp_dir("dds-imu");
@@ -625,7 +615,7 @@ TEST(DdsInterop, OusterImuSamplesArePublishedOnImu) {
 }
 
 TEST(DdsInterop, CommandsFromFastDdsAndFromCairnStationAreAcknowledged) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("dds-command");
   const fs::path profile = write_dds_profile(dir);
   ChildProcess cairnd({kCairnd.string(), "--config", profile.string(), "--duration-s", "45", "--no-map",

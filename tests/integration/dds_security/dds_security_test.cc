@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cairn/daemon/profile.h"
+#include "../../support/loopback_namespace.h"
 #include "process_runner.h"
 
 namespace cairn::testing {
@@ -38,17 +39,6 @@ const fs::path kRobotSecureConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyc
 const fs::path kStationSecureConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-station-secure.xml";
 const fs::path kLoopbackConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-loopback.xml";
 const fs::path kSecuredProfile = fs::path(CAIRN_SOURCE_DIR) / "config/profiles/vlp16-static-secured.yaml";
-
-bool only_loopback() {
-  for (const auto& e : fs::directory_iterator("/sys/class/net")) {
-    if (e.path().filename() != "lo") return false;
-  }
-  return true;
-}
-
-#define REQUIRE_NAMESPACE()                                                                              \
-  if (!only_loopback()) GTEST_SKIP() << "DDS tests run only in a network namespace with just lo "        \
-                                        "(ctest runs them through tests/netns-run)"
 
 // The environment the secured Cyclone configurations read: keys folder, identity, and lo as the NIC.
 std::map<std::string, std::string> secure_env(const fs::path& keys, const std::string& identity) {
@@ -175,7 +165,7 @@ TEST(DdsSecurity, KeysScriptWritesOwnerOnlyPrivateKeysAndRefusesToOverwrite) {
 }
 
 TEST(DdsSecurity, OperatorStationReadsStatusAndCommandsTheSecuredRobot) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   SecuredRobot robot("dds-sec-operator");
   ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
   const auto operator_env = secure_env(robot.keys(), "operator");
@@ -199,7 +189,7 @@ TEST(DdsSecurity, OperatorStationReadsStatusAndCommandsTheSecuredRobot) {
 }
 
 TEST(DdsSecurity, UnsecuredStationSeesNothingAndItsCommandIsNotReceived) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   SecuredRobot robot("dds-sec-unsecured");
   ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
   // The robot is up and reachable for a participant that holds keys ...
@@ -219,7 +209,7 @@ TEST(DdsSecurity, UnsecuredStationSeesNothingAndItsCommandIsNotReceived) {
 }
 
 TEST(DdsSecurity, AuthenticatedParticipantWithoutCommandPermissionCannotCommand) {
-  REQUIRE_NAMESPACE();
+  REQUIRE_LOOPBACK_NAMESPACE();
   SecuredRobot robot("dds-sec-observer");
   ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
   const auto observer_env = secure_env(robot.keys(), "observer");

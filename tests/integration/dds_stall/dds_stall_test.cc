@@ -39,6 +39,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../../support/loopback_namespace.h"
 #include "cairn/core/point_cloud.h"
 #include "cairn/core/time.h"
 #include "cairn/daemon/dds_outlet.h"
@@ -71,13 +72,6 @@ const Duration kProbeMaxBlocking = Duration::milliseconds(100);
 // KEEP_ALL writer its whole max_blocking (100 ms, checked by the control), far above kCallMaxUs.
 constexpr double kCallP99Us = 5000.0;
 constexpr double kCallMaxUs = 50000.0;
-
-bool only_loopback() {
-  for (const auto& e : fs::directory_iterator("/sys/class/net")) {
-    if (e.path().filename() != "lo") return false;
-  }
-  return true;
-}
 
 dds::QosSettings reliable_keep_all(Duration max_blocking) {
   dds::QosSettings q = dds::default_profile();
@@ -212,9 +206,7 @@ Summary summarize(const std::vector<TimedCall>& calls, Time from, Time to) {
 void sleep_until(Time t) { std::this_thread::sleep_for(std::chrono::nanoseconds(std::max<std::int64_t>(0, (t - monotonic_now()).ns()))); }
 
 TEST(DdsStall, StalledSubscriberNeverMakesThePipelineWait) {
-  if (!only_loopback()) {
-    GTEST_SKIP() << "DDS tests run only in a network namespace with just lo (ctest runs them through tests/netns-run)";
-  }
+  REQUIRE_LOOPBACK_NAMESPACE();
   SubscriberProcess subscriber;
   for (int i = 0; i < 100 && !subscriber.ready(); ++i) std::this_thread::sleep_for(50ms);
   ASSERT_TRUE(subscriber.ready());

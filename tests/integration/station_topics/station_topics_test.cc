@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "../../support/loopback_namespace.h"
 #include "process_runner.h"
 
 namespace cairn::testing {
@@ -28,13 +29,6 @@ const fs::path kCairn = fs::path(CAIRN_BINARY_DIR) / "tools/cli/cairn";
 const fs::path kStation = fs::path(CAIRN_BINARY_DIR) / "tools/station/cairn-station";
 const fs::path kLidarProfile = fs::path(CAIRN_SOURCE_DIR) / "tests/integration/daemon/profiles/lidar-only.yaml";
 const fs::path kLoopbackConfig = fs::path(CAIRN_SOURCE_DIR) / "config/dds/cyclonedds-loopback.xml";
-
-bool only_loopback() {
-  for (const auto& e : fs::directory_iterator("/sys/class/net")) {
-    if (e.path().filename() != "lo") return false;
-  }
-  return true;
-}
 
 // The lidar test profile plus a dds section: loopback Cyclone, status at 2 Hz, map at 1 Hz.
 fs::path write_dds_profile(const fs::path& dir) {
@@ -55,7 +49,7 @@ const json& entry(const json& listed, const std::string& topic) {
 }
 
 TEST(StationTopics, ReportsTheRatesAndQosOfWhatCairndPublishes) {
-  if (!only_loopback()) GTEST_SKIP() << "DDS tests run only in a network namespace with just lo";
+  REQUIRE_LOOPBACK_NAMESPACE();
   const fs::path dir = fresh_temp_dir("station-topics");
   // Long enough that cairnd is still publishing sweeps through discovery (3 s) and measurement (3 s).
   const fs::path recording = dir / "room.mcap";
