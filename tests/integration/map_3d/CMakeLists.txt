@@ -17,3 +17,11 @@ cairn_add_gtest(cairnd_odometry_test SOURCES cairnd_odometry_test.cc ${CMAKE_SOU
 target_include_directories(cairnd_odometry_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
 target_compile_definitions(cairnd_odometry_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
 add_dependencies(cairnd_odometry_test cairn-sim cairnd)
+
+# The actuator angle from simulated GPIO index pulses (config/profiles/sim-index.yaml, a varying
+# actuator speed): cairnd counts every pulse, and the offline mapping with the pulses has a smaller
+# relative pose error than a constant_speed reading of the same recording.
+cairn_add_gtest(index_pulse_mapping_test SOURCES index_pulse_mapping_test.cc ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc
+                LIBS cairn_daemon cairn_sim nlohmann_json::nlohmann_json LABELS integration)
+target_include_directories(index_pulse_mapping_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
+add_dependencies(index_pulse_mapping_test cairnd)

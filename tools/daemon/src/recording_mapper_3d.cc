@@ -16,6 +16,7 @@
 #include "cairn/daemon/raw_stream_table.h"
 #include "cairn/daemon/sweep_odometry.h"
 #include "cairn/drivers/can/track_encoder_decoder.h"
+#include "cairn/drivers/gpio/gpio_edge_record.h"
 #include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 #include "cairn/drivers/velodyne/actuator_angle_model.h"
 #include "cairn/drivers/velodyne/velodyne_packet_decoder.h"
@@ -56,14 +57,23 @@ drivers::TrackEncoderConfig track_config(const SourceOptions& source) {
   return drivers::make_canopen_tpdo_config(drivers::CanopenTpdoPreset{});
 }
 
-enum class Role : std::uint8_t { kNone, kLidar, kImu, kTracks };
+// The index_source of a gpio_index_pulse mount; nullptr for constant_speed.
+const SourceOptions* index_source_of(const RobotProfile& profile, const SourceOptions& lidar) {
+  if (lidar.actuated_mount->angle_source != "gpio_index_pulse") return nullptr;
+  return profile.find_source(lidar.actuated_mount->index_source);
+}
+
+enum class Role : std::uint8_t { kNone, kLidar, kImu, kTracks, kIndex };
 
 class Mapper final : public drivers::XbusFrameSink {
  public:
   Mapper(const SourceOptions& lidar, const SourceOptions& imu, const SourceOptions& tracks,
-         const RobotProfile& profile, const RecordingMapper3dOptions& options)
+         const SourceOptions* index, const RobotProfile& profile, const RecordingMapper3dOptions& options)
       : options_(options),
         lidar_(lidar),
+        constant_speed_(index == nullptr),
+        index_rising_(index != nullptr && index->gpio.edge != "falling"),
+        index_falling_(index != nullptr && index->gpio.edge != "rising"),
         odometry_(odometry_options(options, imu)),
         decoder_(drivers::VelodyneCalibration::builtin(velodyne_model(lidar.device)), velodyne_decoder_options(lidar)),
         unwrap_(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
@@ -99,15 +109,36 @@ class Mapper final : public drivers::XbusFrameSink {
     const Time device_time = unwrap_.reconstruct(info->timestamp_us_past_hour, receive_time);
     clock_.observe(device_time, receive_time);
     const Time packet_time = clock_.to_host(device_time).value_or(receive_time);
-    // constant_speed, as VelodyneStage: θ = 2π·rate·(t − t₀) from the first data packet.
-    if (!angle_start_) angle_start_ = packet_time;
-    const double angle =
-        2.0 * std::numbers::pi * lidar_.actuated_mount->nominal_rate_hz * (packet_time - *angle_start_).to_seconds();
-    (void)angles_.add_encoder_sample(packet_time, angle);
+    if (constant_speed_) {
+      // As VelodyneStage: θ = 2π·rate·(t − t₀) from the first data packet.
+      if (!angle_start_) angle_start_ = packet_time;
+      const double angle =
+          2.0 * std::numbers::pi * lidar_.actuated_mount->nominal_rate_hz * (packet_time - *angle_start_).to_seconds();
+      (void)angles_.add_encoder_sample(packet_time, angle);
+    }
     assembler_.add_packet(packet_time, points_, angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
       odometry_.queue_sweep(c, sensor_origin_);
     });
     drain(false);
+  }
+
+  // One GPIO edge record of the index source. Its kernel edge time is θ = 0, as GpioEdgeStage hands it
+  // to VelodyneStage; edges of the other direction than the source's `gpio.edge` are skipped as there.
+  // A pulse recorded before a lidar packet is in the model before that packet (file order = receive
+  // order), which is what the lockstep replay guarantees cairnd's stages.
+  void add_index_record(std::span<const std::byte> bytes) {
+    const auto record = drivers::decode_gpio_edge_record(bytes);
+    if (!record) {
+      ++result_.decode_errors;
+      return;
+    }
+    const bool rising = record->edge.direction == GpioEdge::Direction::kRising;
+    if (!(rising ? index_rising_ : index_falling_)) return;
+    if (angles_.add_index_pulse(record->edge.event_time)) {
+      ++result_.index_pulses;
+    } else {
+      ++result_.index_pulses_rejected;
+    }
   }
 
   void add_imu_bytes(Time receive_time, std::span<const std::byte> bytes) {
@@ -196,6 +227,9 @@ class Mapper final : public drivers::XbusFrameSink {
 
   const RecordingMapper3dOptions& options_;
   const SourceOptions& lidar_;
+  const bool constant_speed_;  // else the angle comes from index pulses (add_index_record)
+  const bool index_rising_;
+  const bool index_falling_;
   SweepOdometry odometry_;
   drivers::VelodynePacketDecoder decoder_;
   drivers::VelodyneTimeReconstructor unwrap_;
@@ -232,9 +266,15 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
   const SourceOptions* imu = first_source(profile, is_xsens);
   const SourceOptions* tracks = first_source(profile, is_tracks);
   if (lidar == nullptr) return Error{"profile " + profile.name + " has no Velodyne source on an actuated mount"};
-  if (lidar->actuated_mount->angle_source != "constant_speed") {
-    return Error{"actuated mount angle_source " + lidar->actuated_mount->angle_source +
-                 " is not replayed offline yet (only constant_speed)"};
+  const std::string& angle_source = lidar->actuated_mount->angle_source;
+  if (angle_source != "constant_speed" && angle_source != "gpio_index_pulse") {
+    return Error{"actuated mount angle_source " + angle_source +
+                 " is not replayed offline yet (only constant_speed and gpio_index_pulse)"};
+  }
+  const SourceOptions* index = index_source_of(profile, *lidar);
+  if (angle_source == "gpio_index_pulse" && (index == nullptr || index->device != DeviceKind::kGpioIndexPulse)) {
+    return Error{"profile " + profile.name + ": index_source " + lidar->actuated_mount->index_source +
+                 " of the lidar is no gpio_index_pulse source"};
   }
   if (imu == nullptr) return Error{"profile " + profile.name + " has no xsens_mti source"};
   if (tracks == nullptr) return Error{"profile " + profile.name + " has no canopen_track_encoders source"};
@@ -247,7 +287,7 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
   }
   const RawStreamTable streams(profile);
   std::vector<Role> roles;
-  bool have[4] = {false, false, false, false};
+  bool have[5] = {false, false, false, false, false};
   for (const McapChannel& c : reader->channels()) {
     if (c.id >= roles.size()) roles.resize(static_cast<std::size_t>(c.id) + 1, Role::kNone);
     const std::optional<std::uint16_t> id = streams.find_by_topic(c.topic);
@@ -257,6 +297,7 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
     if (source == lidar->name) role = Role::kLidar;
     if (source == imu->name) role = Role::kImu;
     if (source == tracks->name) role = Role::kTracks;
+    if (index != nullptr && source == index->name) role = Role::kIndex;
     roles[c.id] = role;
     have[static_cast<int>(role)] = true;
   }
@@ -264,10 +305,14 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
       !have[static_cast<int>(Role::kTracks)]) {
     return Error{recording.string() + " lacks a channel of the lidar, IMU or track source of profile " + profile.name};
   }
+  if (index != nullptr && !have[static_cast<int>(Role::kIndex)]) {
+    return Error{recording.string() + " lacks the channel of index source " + index->name + " of profile " +
+                 profile.name};
+  }
 
   std::unique_ptr<Mapper> mapper;
   try {
-    mapper = std::make_unique<Mapper>(*lidar, *imu, *tracks, profile, options);
+    mapper = std::make_unique<Mapper>(*lidar, *imu, *tracks, index, profile, options);
   } catch (const std::exception& e) {
     return Error{std::string("options: ") + e.what()};
   }
@@ -281,6 +326,7 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
       case Role::kLidar: mapper->add_lidar(m.log_time, m.data); break;
       case Role::kImu: mapper->add_imu_bytes(m.log_time, m.data); break;
       case Role::kTracks: mapper->add_tracks(m.log_time, m.data); break;
+      case Role::kIndex: mapper->add_index_record(m.data); break;
       case Role::kNone: break;
     }
     return true;

@@ -195,6 +195,10 @@ void read_vlp16(ConfigMap& v, Scenario& s) {
   o.max_range_m = v.optional<double>("max_range_m", o.max_range_m, {1.0, 130.0});
   o.fog_backscatter = v.optional<double>("fog_backscatter", o.fog_backscatter, {0.0, 1.0});
   o.actuator_phase_deg = v.optional<double>("actuator_phase_deg", 0.0, {0.0, 360.0});
+  o.actuator_speed_variation = v.optional<double>("actuator_speed_variation", 0.0, {0.0, 0.2});
+  o.actuator_speed_variation_period_s =
+      v.optional<double>("actuator_speed_variation_period_s", o.actuator_speed_variation_period_s, {0.1, 600.0});
+  o.index_pulse_jitter_s = v.optional<double>("index_pulse_jitter_s", o.index_pulse_jitter_s, {0.0, 0.01});
 }
 
 void read_ouster(ConfigMap& v, Scenario& s) {

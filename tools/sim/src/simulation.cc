@@ -4,6 +4,7 @@
 
 #include "cairn/daemon/raw_recording_writer.h"
 #include "cairn/drivers/ouster/ouster_metadata.h"
+#include "cairn/sim/gpio_index_simulator.h"
 #include "cairn/sim/mount_model.h"
 #include "cairn/sim/ouster_simulator.h"
 #include "cairn/sim/radar_simulator.h"
@@ -27,9 +28,17 @@ Simulation::Simulation(const Scenario& scenario, const SimulationOptions& option
     Vlp16Streams s;
     s.data = stream_of(src.name, "data");
     s.position = streams_->find_by_topic("/" + src.name + "/position");
-    devices_.push_back(std::make_unique<Vlp16Simulator>(scenario.vlp16, world, *trajectory_,
-                                                        MountModel(src, scenario.vlp16.actuator_phase_deg), s, start_,
-                                                        duration_s_, options.seed));
+    const MountModel mount(src, scenario.vlp16.actuator_phase_deg,
+                           {scenario.vlp16.actuator_speed_variation, scenario.vlp16.actuator_speed_variation_period_s});
+    devices_.push_back(
+        std::make_unique<Vlp16Simulator>(scenario.vlp16, world, *trajectory_, mount, s, start_, duration_s_, options.seed));
+    // After the lidar, so the device order of ties (and every constant_speed recording) is unchanged.
+    if (src.actuated_mount && src.actuated_mount->angle_source == "gpio_index_pulse") {
+      const auto& index = source(src.actuated_mount->index_source, daemon::DeviceKind::kGpioIndexPulse);
+      devices_.push_back(std::make_unique<GpioIndexSimulator>(index, mount, stream_of(index.name, "data"), start_,
+                                                              duration_s_, scenario.vlp16.index_pulse_jitter_s,
+                                                              options.seed));
+    }
   }
   if (scenario.ouster.enabled) {
     const auto& src = source(scenario.ouster.source, daemon::DeviceKind::kOuster);

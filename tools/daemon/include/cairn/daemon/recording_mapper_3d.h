@@ -1,9 +1,11 @@
 #pragma once
 // Offline 3D mapping of a raw recording (issue 6 item 6): reads an MCAP recording made with a robot
 // profile (RawRecordingWriter layout: one channel per raw stream, log time = receive time), decodes
-//  - the lidar source with an actuated mount (Velodyne packets → ActuatedSweepAssembler, angle from
-//    constant_speed as in VelodyneStage: θ = 2π·nominal_rate_hz·(t − t₀) from the first data packet;
-//    packet time from the device counter through a DeviceClockModel, as the stage does),
+//  - the lidar source with an actuated mount (Velodyne packets → ActuatedSweepAssembler; packet time
+//    from the device counter through a DeviceClockModel, as VelodyneStage does), its angle as in
+//    VelodyneStage: constant_speed θ = 2π·nominal_rate_hz·(t − t₀) from the first data packet, or
+//    gpio_index_pulse: the GPIO edge records of `index_source` (drivers/gpio/gpio_edge_record.h) of the
+//    source's `gpio.edge` direction, each edge time θ = 0 in the ActuatorAngleModel, in file order,
 //  - the Xsens IMU (Xbus frames → MTData2 → ImuSample at its receive time),
 //  - the CANopen track encoders (CAN wire frames → TrackEncoderSample),
 // in file order (the recording's receive-time order), and runs WheelInertialOdometry (no solver
@@ -18,8 +20,8 @@
 // its 2D slice (mapping/occupancy_slice.h, the profile's mapping.slice_* keys) as occupancy.png +
 // occupancy.yaml (occupancy_image.h).
 //
-// Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is not
-// constant_speed (index pulses / CAN encoder angles are not replayed here), and Ouster lidars.
+// Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is
+// can_encoder (CAN encoder angles are not replayed here), and Ouster lidars.
 
 #include <array>
 #include <cstddef>
@@ -56,7 +58,9 @@ struct RecordingMapper3dResult {
   std::uint64_t lidar_packets = 0;
   std::uint64_t imu_samples = 0;
   std::uint64_t track_samples = 0;
-  std::uint64_t decode_errors = 0;        // lidar packets, Xbus frames and CAN frames rejected
+  std::uint64_t index_pulses = 0;         // gpio_index_pulse: edges the angle model accepted
+  std::uint64_t index_pulses_rejected = 0;  // ... and rejected (bounce, off-period, out of order)
+  std::uint64_t decode_errors = 0;        // lidar packets, Xbus frames, CAN frames and GPIO records rejected
   std::size_t map_points = 0;             // voxels in map.ply
   std::array<std::uint32_t, 2> slice_cells{0, 0};  // width, height of occupancy.png (0: none written)
   double recording_duration_s = 0.0;      // first to last message used
@@ -64,8 +68,8 @@ struct RecordingMapper3dResult {
   double solve_time_s = 0.0;              // sum of the LIO solve times
 };
 
-// Error when the file is no readable MCAP, the profile lacks a supported lidar, an IMU or the tracks,
-// or the recording has none of their channels.
+// Error when the file is no readable MCAP, the profile lacks a supported lidar, an IMU or the tracks
+// (or the gpio_index_pulse index source), or the recording has none of their channels.
 Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& recording, const RobotProfile& profile,
                                                  const RecordingMapper3dOptions& options);
 

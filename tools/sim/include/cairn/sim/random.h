@@ -51,5 +51,6 @@ inline constexpr std::uint64_t kStreamTracks = 4;
 inline constexpr std::uint64_t kStreamRadar = 5;
 inline constexpr std::uint64_t kStreamOuster = 6;
 inline constexpr std::uint64_t kStreamOusterImu = 7;
+inline constexpr std::uint64_t kStreamGpioIndex = 8;
 
 }  // namespace cairn::sim

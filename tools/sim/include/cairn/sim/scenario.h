@@ -54,6 +54,11 @@ struct Vlp16Options {
   double max_range_m = 100.0;
   double fog_backscatter = 0.6;   // probability that an extinguished beam returns from the fog (short)
   double actuator_phase_deg = 0.0;
+  // Relative ±amplitude and period of a sinusoidal actuator speed variation (mount_model.h); 0: constant.
+  double actuator_speed_variation = 0.0;
+  double actuator_speed_variation_period_s = 4.0;
+  // With a gpio_index_pulse angle source: 1 σ of the index pulse's edge time stamp (clamped to ±4 σ).
+  double index_pulse_jitter_s = 20e-6;
 };
 
 // `sensors.lidar: {type: ouster_os0_128, mode: 1024x10, ...}`: the Ouster OS0-128 simulator.
