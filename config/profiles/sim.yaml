@@ -1,7 +1,8 @@
 # The simulator (tools/sim, cairn-sim): a VLP-16 tilted 45 degrees on a spinning actuator sending UDP to
-# this host, an Xsens MTi on a pseudo-terminal, CANopen track encoders on the virtual CAN bus vcan0 and
-# a TI mmWave radar on a second pty. The actuator turns at a constant speed (the simulator has no GPIO
-# index pulse yet). Keys and units: config/README.md; scenarios: tools/sim/scenarios/.
+# this host, an Xsens MTi on a pseudo-terminal, CANopen track encoders on the virtual CAN bus vcan0 (not
+# sent by `cairn-sim --live`: no vcan here; recordings carry them) and a TI mmWave radar on a second pty.
+# The actuator angle is taken as constant speed; sim-index.yaml reads the simulated GPIO index pulse
+# instead. Keys and units: config/README.md; scenarios: tools/sim/scenarios/.
 description: "Simulator: tilted spinning VLP-16 over UDP, Xsens MTi on a pty, CANopen tracks, mmWave radar"
 base_frame: base_link
 
