@@ -13,7 +13,7 @@
 // Only samples stamped inside the measured window count (a warm-up before it covers discovery).
 //
 // Allocations: malloc/calloc/realloc are interposed in this executable (forwarded to glibc) and counted
-// for one kernel thread: the outlet thread (the one thread that appears when DdsOutlet::start() runs).
+// for the outlet's kernel threads (the threads that appear when DdsOutlet::start() runs).
 // After the latency window, the outlet is fed one topic at a time and allocations / samples published
 // are reported per topic (plus the idle loop's rate). For the raw phase, the producer thread's
 // allocations inside write() are counted. Cyclone's own threads (acks, retransmits) are not counted.
@@ -75,7 +75,8 @@ void __libc_free(void* p);
 #endif
 
 namespace {
-std::atomic<pid_t> g_counted_tid{0};               // the thread whose allocations g_counted_allocations sums
+std::atomic<pid_t> g_counted_tid{0};               // the threads whose allocations g_counted_allocations sums
+std::atomic<pid_t> g_counted_tid_2{0};             // (the outlet's two: small samples and clouds)
 std::atomic<std::uint64_t> g_counted_allocations{0};
 thread_local pid_t t_tid = 0;
 thread_local std::uint64_t t_allocations = 0;      // every thread's own count (raw producer threads)
@@ -85,7 +86,9 @@ inline void count_allocation() {
   const pid_t watched = g_counted_tid.load(std::memory_order_relaxed);
   if (watched == 0) return;
   if (t_tid == 0) t_tid = static_cast<pid_t>(syscall(SYS_gettid));
-  if (t_tid == watched) g_counted_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (t_tid == watched || t_tid == g_counted_tid_2.load(std::memory_order_relaxed)) {
+    g_counted_allocations.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 }  // namespace
 
@@ -434,8 +437,9 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
   // Allocations of the outlet thread, one topic at a time.
   std::optional<double> per_sample[3];
   double idle_per_s = NAN;
-  if (started.size() == 1) {
+  if (started.size() == 1 || started.size() == 2) {
 #ifdef CAIRN_BENCH_COUNT_ALLOCATIONS
+    g_counted_tid_2 = started.back();
     g_counted_tid = started.front();
     const auto measure = [&](unsigned which, double seconds, auto published) -> double {
       const daemon::DdsOutletStats a = outlet.stats();
@@ -454,6 +458,7 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
     per_sample[0] = measure(2u, 3.0, [](const daemon::DdsOutletStats& s) { return s.sweeps_published; });
     per_sample[2] = measure(4u, 5.0, [](const daemon::DdsOutletStats& s) { return s.maps_published; });
     g_counted_tid = 0;
+    g_counted_tid_2 = 0;
 #endif
   } else {
     std::fprintf(stderr, "dds-latency: %zu threads appeared at DdsOutlet::start(); allocations not attributed\n",

@@ -509,7 +509,10 @@ std::vector<StageMetrics*> all_threads(Pipeline& p) {
   if (p.mapping) t.push_back(&p.mapping->metrics());
   if (p.measurements) t.push_back(&p.measurements->metrics());
   if (p.recorder) t.push_back(&p.recorder->metrics());
-  if (p.dds) t.push_back(&p.dds->metrics());
+  if (p.dds) {
+    t.push_back(&p.dds->metrics());
+    t.push_back(&p.dds->clouds_metrics());
+  }
   return t;
 }
 

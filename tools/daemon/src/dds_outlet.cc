@@ -6,6 +6,7 @@
 #include <cmath>
 #include <deque>
 #include <fstream>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <thread>
@@ -116,7 +117,9 @@ struct DdsOutlet::Impl {
   explicit Impl(const RobotProfile& profile, std::filesystem::path log_path);
 
   void run();
+  void run_clouds();
   bool publish_pending(Time now);
+  bool publish_clouds();
   void publish_cloud(const PackedCloud& c, dds::Writer& w, std::vector<sensor_msgs_msg_dds__PointField_>& fields,
                      std::uint32_t point_step, const char* topic, std::uint64_t& counter);
   void publish_status(const HealthSnapshot& h);
@@ -157,6 +160,11 @@ struct DdsOutlet::Impl {
   std::vector<std::unique_ptr<CameraChannel>> cameras;  // mailboxes do not move
   WakeSignal wake;
   StageMetrics metrics{"dds_outlet"};
+  // Bulk samples (clouds, the grid, camera images) go out on their own thread, so a small sample
+  // (/odom, /tf) never waits behind a multi-MB write.
+  WakeSignal clouds_wake;
+  StageMetrics clouds_metrics{"dds_outlet.clouds"};
+  std::mutex log_mutex;  // the sample log is written by both threads
 
   // Producer-side throttles (mapping thread).
   Time next_points;
@@ -196,6 +204,7 @@ struct DdsOutlet::Impl {
 
   std::atomic<bool> stop_requested{false};
   std::thread thread;
+  std::thread clouds_thread;
 
   std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
       odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, grids_published{0},
@@ -290,6 +299,7 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
 
 void DdsOutlet::Impl::log_line(nlohmann::json&& j) {
   if (!log.is_open()) return;
+  const std::lock_guard<std::mutex> lock(log_mutex);
   log << j.dump() << '\n';
   log.flush();
 }
@@ -647,7 +657,7 @@ void DdsOutlet::Impl::publish_camera_now(CameraChannel& c, const CompressedImage
   }
 }
 
-bool DdsOutlet::Impl::publish_pending(Time now) {
+bool DdsOutlet::Impl::publish_clouds() {
   bool did = false;
   for (const std::unique_ptr<CameraChannel>& c : cameras) {
     if (const CompressedImageFrame* f = c->box.take()) {
@@ -656,12 +666,12 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
     }
   }
   if (const PackedCloud* c = sweep_box.take()) {
-    metrics.handover_latency.record(monotonic_now() - c->offered);
+    clouds_metrics.handover_latency.record(monotonic_now() - c->offered);
     const Time t0 = monotonic_now();
     publish_cloud(*c, *points_writer, sweep_fields, kSweepPointStep, "rt/points", seq_points);
     sweeps_published.fetch_add(1, std::memory_order_relaxed);
-    metrics.processing_latency.record(monotonic_now() - t0);
-    metrics.processed.fetch_add(1, std::memory_order_relaxed);
+    clouds_metrics.processing_latency.record(monotonic_now() - t0);
+    clouds_metrics.processed.fetch_add(1, std::memory_order_relaxed);
     did = true;
   }
   if (const PackedCloud* c = map_box.take()) {
@@ -673,6 +683,11 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
     publish_grid_now(*g);
     did = true;
   }
+  return did;
+}
+
+bool DdsOutlet::Impl::publish_pending(Time now) {
+  bool did = false;
   if (const LidarPoseSample* l = lidar_pose_box.take()) {
     if (lidar_odom_writer) publish_lidar_pose_now(*l);
     did = true;
@@ -713,10 +728,23 @@ void DdsOutlet::Impl::run() {
     metrics.beat(now);
     if (!publish_pending(now)) wake.wait_for(epoch, kIdleWait);
   }
-  // Final values (e.g. the map offered by the mapping stage's finish()).
+  // Final values (the last lidar pose and path).
   publish_pending(Time::max());
   metrics.beat(monotonic_now());
   metrics.running.store(false);
+}
+
+void DdsOutlet::Impl::run_clouds() {
+  clouds_metrics.running.store(true);
+  while (!stop_requested.load(std::memory_order_acquire)) {
+    const std::uint32_t epoch = clouds_wake.epoch();
+    clouds_metrics.beat(monotonic_now());
+    if (!publish_clouds()) clouds_wake.wait_for(epoch, kIdleWait);
+  }
+  // Final values (e.g. the map offered by the mapping stage's finish()).
+  publish_clouds();
+  clouds_metrics.beat(monotonic_now());
+  clouds_metrics.running.store(false);
 }
 
 namespace {
@@ -763,13 +791,16 @@ DdsOutlet::~DdsOutlet() { stop(); }
 void DdsOutlet::start() {
   const ScopedTerminationSignalsBlocked blocked;
   impl_->thread = std::thread([this] { impl_->run(); });
+  impl_->clouds_thread = std::thread([this] { impl_->run_clouds(); });
 }
 
 void DdsOutlet::stop() {
   if (!impl_->thread.joinable()) return;
   impl_->stop_requested.store(true, std::memory_order_release);
   impl_->wake.notify();
+  impl_->clouds_wake.notify();
   impl_->thread.join();
+  impl_->clouds_thread.join();
 }
 
 void DdsOutlet::on_lidar_pose(Time stamp, const Rigid3d& T_map_base, const std::optional<Rigid3d>& T_map_odom) {
@@ -796,7 +827,7 @@ void DdsOutlet::on_sweep(const PointCloud& sweep) {
   slot.width = static_cast<std::uint32_t>(sweep.size());
   pack_sweep(sweep, slot.bytes);
   m.sweep_box.publish();
-  m.wake.notify();
+  m.clouds_wake.notify();
 }
 
 bool DdsOutlet::map_wanted(Time now) {
@@ -823,7 +854,7 @@ void DdsOutlet::on_map(const mapping::VoxelPointCloudAccumulator& map, Time stam
     grid.slice = mapping::make_occupancy_slice(map, m.slice_options);
     m.grid_box.publish();
   }
-  m.wake.notify();
+  m.clouds_wake.notify();
 }
 
 void DdsOutlet::offer_status(const HealthSnapshot& snapshot) {
@@ -866,10 +897,11 @@ CompressedImageFrame* DdsOutlet::camera_frame_slot(std::size_t camera, Time now)
 
 void DdsOutlet::publish_camera_frame(std::size_t camera) {
   impl_->cameras[camera]->box.publish();
-  impl_->wake.notify();
+  impl_->clouds_wake.notify();
 }
 
 StageMetrics& DdsOutlet::metrics() { return impl_->metrics; }
+StageMetrics& DdsOutlet::clouds_metrics() { return impl_->clouds_metrics; }
 
 DdsOutletStats DdsOutlet::stats() const {
   const Impl& m = *impl_;

@@ -1,10 +1,13 @@
 #pragma once
-// The DDS outlet: one thread that publishes cairnd's state as ROS 2-compatible topics on Cyclone DDS
-// (dds.md §3: DDS names rt/<ros name>, types <pkg>::msg::dds_::<Name>_, XCDR1) and answers operator
-// commands. Pipeline threads never wait for it: they hand their newest value over through a
+// The DDS outlet: two threads that publish cairnd's state as ROS 2-compatible topics on Cyclone DDS
+// (dds.md §3: DDS names rt/<ros name>, types <pkg>::msg::dds_::<Name>_, XCDR1) and answer operator
+// commands. Pipeline threads never wait for them: they hand their newest value over through a
 // LatestValueMailbox (copy into a preallocated slot, one atomic exchange, one futex wake) and return; the
-// outlet thread serialises from those slots (the samples' sequences point at them: no second copy) and is
-// the only thread that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
+// outlet threads serialise from those slots (the samples' sequences point at them: no second copy) and
+// are the only threads that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
+// The outlet thread takes the small samples (/odom, /tf, /imu, /odom/lidar, /path, status, commands), the
+// clouds thread the bulk ones (/points, /map/points, /map, cameras), so a small sample never queues
+// behind a multi-MB write.
 //
 // Topics (ROS names; QoS):
 //   /tf_static          tf2_msgs/TFMessage        RELIABLE, TRANSIENT_LOCAL, depth 1: base_frame -> each
@@ -128,7 +131,8 @@ class DdsOutlet final : public CloudObserver, public CameraImageSink {
   CompressedImageFrame* camera_frame_slot(std::size_t camera, Time now) override;
   void publish_camera_frame(std::size_t camera) override;
 
-  StageMetrics& metrics();
+  StageMetrics& metrics();         // the outlet thread (small samples, status, commands)
+  StageMetrics& clouds_metrics();  // its bulk thread (clouds, grid, camera images)
   DdsOutletStats stats() const;
 
   struct Impl;  // the DDS entities and mailboxes (dds_outlet.cc)
