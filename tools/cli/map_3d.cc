@@ -31,7 +31,7 @@ int run_map_3d(const Map3dArguments& a) {
     return 2;
   }
   daemon::RecordingMapper3dOptions options = daemon::default_recording_mapper_3d_options(profile);
-  options.discrete = a.discrete;
+  options.discrete = options.discrete || a.discrete;  // --discrete, or the profile's continuous_time: false
   options.duration_limit_s = a.duration_s;
   options.poses_at_imu_rate = !a.sweep_poses_only;
   if (a.map_dir) options.map_dir = *a.map_dir;

@@ -218,7 +218,7 @@ mapping::OccupancySlice occupancy_slice(const nav_msgs_msg_dds__OccupancyGrid_& 
     const auto c = static_cast<std::int8_t>(grid.data._buffer[i]);
     s.cells[i] = c;
     if (c == mapping::OccupancySlice::kFree) ++s.free_cells;
-    if (c >= 65) ++s.occupied_cells;
+    if (c >= mapping::OccupancySlice::kOccupiedThreshold) ++s.occupied_cells;
   }
   return s;
 }

@@ -29,7 +29,6 @@
 #include "cairn/daemon/health_monitor.h"
 #include "cairn/daemon/mapping_stage.h"
 #include "cairn/daemon/sweep_odometry.h"
-#include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
 #include "cairn/daemon/measurement_queue.h"
 #include "cairn/daemon/measurement_sink.h"
 #include "cairn/daemon/ouster_stage.h"
@@ -260,24 +259,14 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
   const std::optional<OdometrySources> odometry_in = odometry_sources(p.profile);
   std::optional<MappingOdometry> mapping_odometry;
   if (odometry_in && any_lidar && any_measurements) {
-    SweepOdometryOptions so;
-    so.discrete = !p.profile.odometry.continuous_time;
-    so.lio.control_points_per_sweep = p.profile.odometry.control_points_per_sweep;
-    so.lio.odometry_translation_weight = p.profile.odometry.odometry_translation_weight;
-    so.lio.odometry_rotation_weight = p.profile.odometry.odometry_rotation_weight;
+    SweepOdometryOptions so = sweep_odometry_options(p.profile, *odometry_in->imu);
     so.wio.threaded_solver = !o.lockstep;  // lockstep: solves inline, so the result depends on input order only
-    so.wio.tracks.T_base_imu = odometry_in->imu->T_base_sensor;
-    so.base_frame = p.profile.base_frame;
     p.odometry = std::make_unique<SweepOdometry>(so);
     MappingOdometry mo;
     mo.odometry = p.odometry.get();
     mo.lidar_source_index = static_cast<std::uint32_t>(odometry_in->lidar - p.profile.sources.data());
     const SourceOptions& lidar = *odometry_in->lidar;
-    mo.sensor_origin_in_base =
-        lidar.actuated_mount ? drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator,
-                                                                                 lidar.T_base_sensor, 0.0)
-                                   .translation()
-                             : lidar.T_base_sensor.translation();
+    mo.sensor_origin_in_base = lidar_origin_in_base(lidar);
     if (o.write_map) mo.trajectory_path = o.output_dir / "trajectory.tum";
     mapping_odometry = mo;
     logger("daemon")->info("odometry: lidar '{}', IMU '{}', tracks '{}' ({})", lidar.name, odometry_in->imu->name,

@@ -94,10 +94,36 @@ std::vector<sensor_msgs_msg_dds__PointField_> point_fields(const PointFieldLayou
   return fields;
 }
 
+// Frame names the outlet's samples point at (the generated structs hold char*).
+const std::string kMapFrame = "map";
+const std::string kOdomFrame = "odom";
+
 void set_pose(geometry_msgs_msg_dds__Pose_& out, const Rigid3d& T) {
   out.position = {T.translation().x(), T.translation().y(), T.translation().z()};
   const Eigen::Quaterniond& q = T.rotation();
   out.orientation = {q.x(), q.y(), q.z(), q.w()};
+}
+
+void set_transform(geometry_msgs_msg_dds__TransformStamped_& out, const builtin_interfaces_msg_dds__Time_& stamp,
+                   const std::string& parent, const std::string& child, const Rigid3d& T) {
+  out.header.stamp = stamp;
+  out.header.frame_id = dds::string_view_of(parent);
+  out.child_frame_id = dds::string_view_of(child);
+  out.transform.translation = {T.translation().x(), T.translation().y(), T.translation().z()};
+  const Eigen::Quaterniond& q = T.rotation();
+  out.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
+}
+
+// The sample log's form of a transform and of a pose.
+nlohmann::json transform_json(const Rigid3d& T) {
+  const Eigen::Quaterniond& q = T.rotation();
+  return {{"translation", {T.translation().x(), T.translation().y(), T.translation().z()}},
+          {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+}
+nlohmann::json pose_json(const Rigid3d& T) {
+  const Eigen::Quaterniond& q = T.rotation();
+  return {{"position", {T.translation().x(), T.translation().y(), T.translation().z()}},
+          {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
 // One camera's topic and the mailbox its camera stage fills.
@@ -316,17 +342,11 @@ void DdsOutlet::Impl::publish_tf_static() {
   const auto stamp = ros_time(realtime_now());
   nlohmann::json logged = nlohmann::json::array();
   for (std::size_t i = 0; i < mounts.size(); ++i) {
-    auto& t = transforms[i];
-    t.header.stamp = stamp;
-    t.header.frame_id = dds::string_view_of(base_frame);
-    t.child_frame_id = dds::string_view_of(mounts[i].first);
-    const Rigid3d& T = mounts[i].second;
-    t.transform.translation = {T.translation().x(), T.translation().y(), T.translation().z()};
-    const Eigen::Quaterniond& q = T.rotation();
-    t.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
-    logged.push_back({{"parent", base_frame}, {"child", mounts[i].first},
-                      {"translation", {T.translation().x(), T.translation().y(), T.translation().z()}},
-                      {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+    set_transform(transforms[i], stamp, base_frame, mounts[i].first, mounts[i].second);
+    nlohmann::json entry = transform_json(mounts[i].second);
+    entry["parent"] = base_frame;
+    entry["child"] = mounts[i].first;
+    logged.push_back(std::move(entry));
   }
   tf2_msgs_msg_dds__TFMessage_ msg{};
   dds::point_at(msg.transforms, transforms.data(), transforms.size());
@@ -477,10 +497,9 @@ void DdsOutlet::Impl::publish_odometry_now(const OdometrySample& s) {
     odom_topic.emplace(participant, "rt/odom", nav_msgs_msg_dds__Odometry__desc);
     odom_writer.emplace(*odom_topic, dds::default_profile());
   }
-  static const std::string kOdom = "odom";
   nav_msgs_msg_dds__Odometry_ msg{};
   msg.header.stamp = ros_time(s.stamp);
-  msg.header.frame_id = dds::string_view_of(kOdom);
+  msg.header.frame_id = dds::string_view_of(kOdomFrame);
   msg.child_frame_id = dds::string_view_of(base_frame);
   set_pose(msg.pose.pose, s.T_odom_base);
   std::copy(s.pose_covariance.begin(), s.pose_covariance.end(), msg.pose.covariance);
@@ -491,66 +510,47 @@ void DdsOutlet::Impl::publish_odometry_now(const OdometrySample& s) {
   ++seq_odom;
   odometry_published.fetch_add(1, std::memory_order_relaxed);
   if (log.is_open()) {
-    const Eigen::Quaterniond& q = s.T_odom_base.rotation();
-    const Eigen::Vector3d& p = s.T_odom_base.translation();
-    log_line({{"topic", "rt/odom"}, {"seq", seq_odom}, {"stamp_sec", msg.header.stamp.sec},
-              {"stamp_nanosec", msg.header.stamp.nanosec}, {"frame_id", kOdom}, {"child_frame_id", base_frame},
-              {"position", {p.x(), p.y(), p.z()}}, {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}},
+    nlohmann::json j = pose_json(s.T_odom_base);
+    j.update({{"topic", "rt/odom"}, {"seq", seq_odom}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}, {"frame_id", kOdomFrame}, {"child_frame_id", base_frame},
               {"linear", {s.linear_velocity_m_s.x(), s.linear_velocity_m_s.y(), s.linear_velocity_m_s.z()}},
               {"angular", {s.angular_velocity_rad_s.x(), s.angular_velocity_rad_s.y(), s.angular_velocity_rad_s.z()}}});
+    log_line(std::move(j));
   }
   if (tf_writer) publish_tf_now(s);
 }
 
 void DdsOutlet::Impl::publish_tf_now(const OdometrySample& s) {
-  static const std::string kMap = "map";
-  static const std::string kOdom = "odom";
   geometry_msgs_msg_dds__TransformStamped_ transforms[2]{};
   const auto stamp = ros_time(s.stamp);
-  const auto set = [&stamp](geometry_msgs_msg_dds__TransformStamped_& t, const std::string& parent,
-                            const std::string& child, const Rigid3d& T) {
-    t.header.stamp = stamp;
-    t.header.frame_id = dds::string_view_of(parent);
-    t.child_frame_id = dds::string_view_of(child);
-    t.transform.translation = {T.translation().x(), T.translation().y(), T.translation().z()};
-    const Eigen::Quaterniond& q = T.rotation();
-    t.transform.rotation = {q.x(), q.y(), q.z(), q.w()};
-  };
-  set(transforms[0], kMap, kOdom, T_map_odom);
-  set(transforms[1], kOdom, base_frame, s.T_odom_base);
+  set_transform(transforms[0], stamp, kMapFrame, kOdomFrame, T_map_odom);
+  set_transform(transforms[1], stamp, kOdomFrame, base_frame, s.T_odom_base);
   tf2_msgs_msg_dds__TFMessage_ msg{};
   dds::point_at(msg.transforms, transforms, 2);
   count_write(tf_writer->write(msg), "rt/tf");
   ++seq_tf;
   tf_published.fetch_add(1, std::memory_order_relaxed);
   if (log.is_open()) {
-    const auto json_of = [](const Rigid3d& T) {
-      const Eigen::Quaterniond& q = T.rotation();
-      return nlohmann::json{{"translation", {T.translation().x(), T.translation().y(), T.translation().z()}},
-                            {"rotation_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
-    };
     log_line({{"topic", "rt/tf"}, {"seq", seq_tf}, {"stamp_sec", stamp.sec}, {"stamp_nanosec", stamp.nanosec},
-              {"map_odom", json_of(T_map_odom)}, {"odom_base", json_of(s.T_odom_base)}});
+              {"map_odom", transform_json(T_map_odom)}, {"odom_base", transform_json(s.T_odom_base)}});
   }
 }
 
 void DdsOutlet::Impl::publish_lidar_pose_now(const LidarPoseSample& s) {
-  static const std::string kMap = "map";
   if (s.T_map_odom) T_map_odom = *s.T_map_odom;
   nav_msgs_msg_dds__Odometry_ msg{};
   msg.header.stamp = ros_time(s.stamp);
-  msg.header.frame_id = dds::string_view_of(kMap);
+  msg.header.frame_id = dds::string_view_of(kMapFrame);
   msg.child_frame_id = dds::string_view_of(base_frame);
   set_pose(msg.pose.pose, s.T_map_base);
   count_write(lidar_odom_writer->write(msg), "rt/odom/lidar");
   ++seq_lidar_odom;
   lidar_odometry_published.fetch_add(1, std::memory_order_relaxed);
   if (log.is_open()) {
-    const Eigen::Quaterniond& q = s.T_map_base.rotation();
-    const Eigen::Vector3d& p = s.T_map_base.translation();
-    log_line({{"topic", "rt/odom/lidar"}, {"seq", seq_lidar_odom}, {"stamp_sec", msg.header.stamp.sec},
-              {"stamp_nanosec", msg.header.stamp.nanosec}, {"position", {p.x(), p.y(), p.z()}},
-              {"orientation_xyzw", {q.x(), q.y(), q.z(), q.w()}}});
+    nlohmann::json j = pose_json(s.T_map_base);
+    j.update({{"topic", "rt/odom/lidar"}, {"seq", seq_lidar_odom}, {"stamp_sec", msg.header.stamp.sec},
+              {"stamp_nanosec", msg.header.stamp.nanosec}});
+    log_line(std::move(j));
   }
   if (!path_writer) return;
   if (path.size() >= kMaxPathPoses) {
@@ -563,18 +563,17 @@ void DdsOutlet::Impl::publish_lidar_pose_now(const LidarPoseSample& s) {
   }
   geometry_msgs_msg_dds__PoseStamped_& pose = path.emplace_back();
   pose.header.stamp = msg.header.stamp;
-  pose.header.frame_id = dds::string_view_of(kMap);
+  pose.header.frame_id = dds::string_view_of(kMapFrame);
   set_pose(pose.pose, s.T_map_base);
   last_path_stamp = s.stamp;
   path_changed = true;
 }
 
 void DdsOutlet::Impl::publish_grid_now(const GridSlot& g) {
-  static const std::string kMap = "map";
   const mapping::OccupancySlice& s = g.slice;
   nav_msgs_msg_dds__OccupancyGrid_ msg{};
   msg.header.stamp = ros_time(g.stamp);
-  msg.header.frame_id = dds::string_view_of(kMap);
+  msg.header.frame_id = dds::string_view_of(kMapFrame);
   msg.info.map_load_time = msg.header.stamp;
   msg.info.resolution = static_cast<float>(s.resolution_m);
   msg.info.width = s.width;
@@ -596,10 +595,9 @@ void DdsOutlet::Impl::publish_grid_now(const GridSlot& g) {
 }
 
 void DdsOutlet::Impl::publish_path_now(Time stamp) {
-  static const std::string kMap = "map";
   nav_msgs_msg_dds__Path_ msg{};
   msg.header.stamp = ros_time(stamp);
-  msg.header.frame_id = dds::string_view_of(kMap);
+  msg.header.frame_id = dds::string_view_of(kMapFrame);
   dds::point_at(msg.poses, path.data(), path.size());
   count_write(path_writer->write(msg), "rt/path");
   ++seq_path;
@@ -844,7 +842,7 @@ void DdsOutlet::on_map(const mapping::VoxelPointCloudAccumulator& map, Time stam
   PackedCloud& slot = m.map_box.write_slot();
   slot.stamp = stamp;
   slot.offered = monotonic_now();
-  slot.frame_id = "map";
+  slot.frame_id = kMapFrame;
   slot.width = static_cast<std::uint32_t>(map.size());
   pack_map(map, slot.bytes);
   m.map_box.publish();

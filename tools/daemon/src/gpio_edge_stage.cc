@@ -13,13 +13,12 @@ const char* to_string(GpioErrorReason) { return "malformed_record"; }
 
 struct GpioEdgeStage::Impl {
   Impl(const SourceOptions& source, BoundedQueue& in, PacketPool& p, ActuatorAngleFeed* f)
-      : input(in), pool(p), feed(f), rising(source.gpio.edge != "falling"), falling(source.gpio.edge != "rising") {}
+      : input(in), pool(p), feed(f), gpio(source.gpio) {}
 
   BoundedQueue& input;
   PacketPool& pool;
   ActuatorAngleFeed* feed;
-  bool rising;
-  bool falling;
+  GpioTransportOptions gpio;
   ReasonCounters<GpioErrorReason, kGpioErrorReasonCount> errors;
   std::atomic<std::uint64_t> records{0};
   std::atomic<std::uint64_t> pulses{0};
@@ -33,8 +32,7 @@ struct GpioEdgeStage::Impl {
       errors.count(GpioErrorReason::kMalformedRecord, 1);
       return;
     }
-    const bool is_rising = record->edge.direction == GpioEdge::Direction::kRising;
-    if (!(is_rising ? rising : falling)) {
+    if (!gpio.selects(record->edge.direction)) {
       other_direction.fetch_add(1, std::memory_order_relaxed);
       return;
     }

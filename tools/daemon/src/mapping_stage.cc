@@ -18,10 +18,6 @@ mapping::VoxelAccumulatorOptions accumulator_options(const MappingOptions& optio
   o.max_range_m = std::numeric_limits<double>::infinity();
   return o;
 }
-
-bool is_identity(const Rigid3d& T) {
-  return T.translation().isZero(0.0) && T.rotation().coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0.0);
-}
 }  // namespace
 
 MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, ObjectPool<LidarSweep>& sweeps,
@@ -60,21 +56,8 @@ bool MappingStage::poll_once(StageMetrics& metrics) {
     if (observer_ != nullptr) observer_->on_sweep(sweep.cloud);
   } else if (!odometry_->odometry->latest()) {
     map_at_origin(sweep, popped);  // the odometry has not started (no IMU data yet)
-  } else if (is_identity(sweep.T_base_sensor)) {
-    odometry_->odometry->queue_sweep(sweep.cloud, odometry_->sensor_origin_in_base);
   } else {
-    in_base_.clear();
-    in_base_.reserve(sweep.cloud.size());
-    in_base_.frame_time = sweep.cloud.frame_time;
-    in_base_.frame_id = sweep.cloud.frame_id;
-    const Eigen::Matrix3f R = sweep.T_base_sensor.rotation().toRotationMatrix().cast<float>();
-    const Eigen::Vector3f t = sweep.T_base_sensor.translation().cast<float>();
-    const auto& pos = sweep.cloud.positions();
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      in_base_.push_back(R * pos[i] + t, sweep.cloud.time_offsets_ns()[i], sweep.cloud.intensities()[i],
-                         sweep.cloud.rings()[i]);
-    }
-    odometry_->odometry->queue_sweep(in_base_, odometry_->sensor_origin_in_base);
+    odometry_->odometry->queue_sweep(sweep.cloud, sweep.T_base_sensor, odometry_->sensor_origin_in_base);
   }
   sweeps_.release(*handle);
   // Before completing: a lockstep drain then includes the registration.

@@ -18,9 +18,10 @@ void write_occupancy_image(const mapping::OccupancySlice& grid, const std::files
     const std::size_t image_row = grid.height - 1 - row;  // images start at the top, grids at y = origin
     for (std::uint32_t column = 0; column < grid.width; ++column) {
       const std::int8_t c = grid.at(column, row);
-      gray[image_row * grid.width + column] = c == mapping::OccupancySlice::kUnknown ? 205
-                                              : c >= 65                             ? 0
-                                                                                    : 254;
+      std::uint8_t shade = 254;  // free
+      if (c == mapping::OccupancySlice::kUnknown) shade = 205;
+      if (c >= mapping::OccupancySlice::kOccupiedThreshold) shade = 0;
+      gray[image_row * grid.width + column] = shade;
     }
   }
   std::vector<std::uint8_t> scratch, png;

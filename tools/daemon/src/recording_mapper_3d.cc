@@ -72,17 +72,14 @@ class Mapper final : public drivers::XbusFrameSink {
       : options_(options),
         lidar_(lidar),
         constant_speed_(index == nullptr),
-        index_rising_(index != nullptr && index->gpio.edge != "falling"),
-        index_falling_(index != nullptr && index->gpio.edge != "rising"),
+        index_gpio_(index != nullptr ? index->gpio : GpioTransportOptions{}),
         odometry_(odometry_options(options, imu)),
         decoder_(drivers::VelodyneCalibration::builtin(velodyne_model(lidar.device)), velodyne_decoder_options(lidar)),
         unwrap_(drivers::VelodyneTimeReconstructor::Mode::kMonotonicUnwrap),
         assembler_(actuated_sweep_options(lidar)),
         angles_(angle_options(*lidar.actuated_mount)),
         tracks_(track_config(tracks)),
-        sensor_origin_(drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator,
-                                                                         lidar.T_base_sensor, 0.0)
-                           .translation()) {
+        sensor_origin_(lidar_origin_in_base(lidar)) {
     points_.reserve(drivers::VelodynePacketDecoder::kMaxPointsPerPacket);
     if (!options.map_dir.empty()) {
       mapping::VoxelAccumulatorOptions map;
@@ -117,7 +114,7 @@ class Mapper final : public drivers::XbusFrameSink {
       (void)angles_.add_encoder_sample(packet_time, angle);
     }
     assembler_.add_packet(packet_time, points_, angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
-      odometry_.queue_sweep(c, sensor_origin_);
+      odometry_.queue_sweep(c, Rigid3d(), sensor_origin_);
     });
     drain(false);
   }
@@ -132,8 +129,7 @@ class Mapper final : public drivers::XbusFrameSink {
       ++result_.decode_errors;
       return;
     }
-    const bool rising = record->edge.direction == GpioEdge::Direction::kRising;
-    if (!(rising ? index_rising_ : index_falling_)) return;
+    if (!index_gpio_.selects(record->edge.direction)) return;
     if (angles_.add_index_pulse(record->edge.event_time)) {
       ++result_.index_pulses;
     } else {
@@ -159,7 +155,7 @@ class Mapper final : public drivers::XbusFrameSink {
   void finish() {
     parser_.finish(*this);
     assembler_.flush(angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
-      odometry_.queue_sweep(c, sensor_origin_);
+      odometry_.queue_sweep(c, Rigid3d(), sensor_origin_);
     });
     drain(true);
   }
@@ -228,8 +224,7 @@ class Mapper final : public drivers::XbusFrameSink {
   const RecordingMapper3dOptions& options_;
   const SourceOptions& lidar_;
   const bool constant_speed_;  // else the angle comes from index pulses (add_index_record)
-  const bool index_rising_;
-  const bool index_falling_;
+  const GpioTransportOptions index_gpio_;
   SweepOdometry odometry_;
   drivers::VelodynePacketDecoder decoder_;
   drivers::VelodyneTimeReconstructor unwrap_;
@@ -254,8 +249,13 @@ class Mapper final : public drivers::XbusFrameSink {
 
 RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile& profile) {
   RecordingMapper3dOptions o;
+  if (const SourceOptions* imu = first_source(profile, is_xsens)) {
+    const SweepOdometryOptions from_profile = sweep_odometry_options(profile, *imu);
+    o.lio = from_profile.lio;
+    o.wio = from_profile.wio;
+    o.discrete = from_profile.discrete;
+  }
   o.wio.threaded_solver = false;
-  if (const SourceOptions* imu = first_source(profile, is_xsens)) o.wio.tracks.T_base_imu = imu->T_base_sensor;
   return o;
 }
 

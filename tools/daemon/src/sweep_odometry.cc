@@ -4,6 +4,8 @@
 #include <chrono>
 #include <utility>
 
+#include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
+
 namespace cairn::daemon {
 namespace {
 
@@ -19,6 +21,24 @@ estimation::LidarInertialOdometryOptions lio_options(const SweepOdometryOptions&
 
 }  // namespace
 
+SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const SourceOptions& imu) {
+  SweepOdometryOptions o;
+  o.discrete = !profile.odometry.continuous_time;
+  o.lio.control_points_per_sweep = profile.odometry.control_points_per_sweep;
+  o.lio.odometry_translation_weight = profile.odometry.odometry_translation_weight;
+  o.lio.odometry_rotation_weight = profile.odometry.odometry_rotation_weight;
+  o.wio.tracks.T_base_imu = imu.T_base_sensor;
+  o.base_frame = profile.base_frame;
+  return o;
+}
+
+Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar) {
+  if (!lidar.actuated_mount) return lidar.T_base_sensor.translation();
+  return drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator, lidar.T_base_sensor,
+                                                           0.0)
+      .translation();
+}
+
 SweepOdometry::SweepOdometry(const SweepOdometryOptions& options)
     : options_(options), wio_(options.wio), lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }) {}
 
@@ -28,9 +48,10 @@ bool SweepOdometry::add_track_encoders(const TrackEncoderSample& sample) {
   return wio_.add_track_encoders(sample).ok();
 }
 
-void SweepOdometry::queue_sweep(const PointCloud& cloud_in_base, const Eigen::Vector3d& sensor_origin_in_base) {
-  if (cloud_in_base.size() == 0) return;
-  const auto& offsets = cloud_in_base.time_offsets_ns();
+void SweepOdometry::queue_sweep(const PointCloud& cloud, const Rigid3d& T_base_sensor,
+                                const Eigen::Vector3d& sensor_origin_in_base) {
+  if (cloud.size() == 0) return;
+  const auto& offsets = cloud.time_offsets_ns();
   const auto [first, last] = std::minmax_element(offsets.begin(), offsets.end());
   if (*last <= 0 || *last == *first) return;  // a single instant: nothing to register over
   PendingSweep s;
@@ -39,14 +60,16 @@ void SweepOdometry::queue_sweep(const PointCloud& cloud_in_base, const Eigen::Ve
     spare_.pop_back();
   }
   s.cloud.clear();
-  s.cloud.reserve(cloud_in_base.size());
-  s.cloud.frame_time = cloud_in_base.frame_time;
-  s.cloud.frame_id = cloud_in_base.frame_id;
-  const auto& pos = cloud_in_base.positions();
-  const auto& in = cloud_in_base.intensities();
-  const auto& ring = cloud_in_base.rings();
-  for (std::size_t i = 0; i < cloud_in_base.size(); ++i) s.cloud.push_back(pos[i], offsets[i], in[i], ring[i]);
-  s.end = cloud_in_base.frame_time + Duration::nanoseconds(*last);
+  s.cloud.reserve(cloud.size());
+  s.cloud.frame_time = cloud.frame_time;
+  s.cloud.frame_id = cloud.frame_id;
+  const Eigen::Matrix3f R = T_base_sensor.rotation().toRotationMatrix().cast<float>();
+  const Eigen::Vector3f t = T_base_sensor.translation().cast<float>();
+  const auto& pos = cloud.positions();
+  const auto& in = cloud.intensities();
+  const auto& ring = cloud.rings();
+  for (std::size_t i = 0; i < cloud.size(); ++i) s.cloud.push_back(R * pos[i] + t, offsets[i], in[i], ring[i]);
+  s.end = cloud.frame_time + Duration::nanoseconds(*last);
   s.sensor_origin = sensor_origin_in_base;
   pending_.push_back(std::move(s));
   sweeps_queued_.fetch_add(1, std::memory_order_relaxed);

@@ -36,6 +36,8 @@ struct OccupancySlice {
   static constexpr std::int8_t kUnknown = -1;
   static constexpr std::int8_t kFree = 0;
   static constexpr std::int8_t kOccupied = 100;
+  // A received cell (0..100 probability) at or above this counts as occupied, as map_server's 0.65.
+  static constexpr std::int8_t kOccupiedThreshold = 65;
 
   double resolution_m = 0.05;
   Eigen::Vector2d origin_m = Eigen::Vector2d::Zero();  // map-frame corner of cell (0, 0)

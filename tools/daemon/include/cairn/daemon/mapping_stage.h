@@ -91,7 +91,6 @@ class MappingStage : public Stage {
   std::atomic<bool> map_written_{false};
   CloudObserver* observer_ = nullptr;
   Time last_frame_time_;
-  PointCloud in_base_;  // scratch: a static mount's sweep in the base frame
 };
 
 }  // namespace cairn::daemon

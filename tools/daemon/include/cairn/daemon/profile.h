@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "cairn/core/measurements.h"
 #include "cairn/core/transform.h"
 #include "cairn/drivers/can/can_signal.h"
 #include "cairn/drivers/can/track_encoder_config.h"
@@ -77,6 +78,11 @@ struct GpioTransportOptions {
   std::string chip = "gpiochip0";
   std::uint32_t line = 0;
   std::string edge = "rising";  // rising | falling | both
+
+  // Whether an edge of this direction is one the source asks for.
+  bool selects(GpioEdge::Direction direction) const {
+    return direction == GpioEdge::Direction::kRising ? edge != "falling" : edge != "rising";
+  }
 };
 
 enum class TransportKind { kUdp, kSerial, kCan, kV4l2, kGpio, kReplayOnly };

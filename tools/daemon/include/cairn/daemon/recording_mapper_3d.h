@@ -46,8 +46,8 @@ struct RecordingMapper3dOptions {
   std::filesystem::path map_dir;                 // empty: no map; else writes <map_dir>/map.ply
 };
 
-// The defaults used by `cairn map` for a profile: LIO/WIO library defaults, threaded_solver = false,
-// T_base_imu from the profile's first xsens_mti source.
+// The defaults used by `cairn map` for a profile: the profile's `odometry` section as cairnd reads it
+// (sweep_odometry_options: T_base_imu from the first xsens_mti source), threaded_solver = false.
 RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile& profile);
 
 struct RecordingMapper3dResult {

@@ -33,6 +33,7 @@
 #include "cairn/core/result.h"
 #include "cairn/core/time.h"
 #include "cairn/core/transform.h"
+#include "cairn/daemon/profile.h"
 #include "cairn/estimation/lidar_inertial_odometry.h"
 #include "cairn/estimation/wheel_inertial_odometry.h"
 
@@ -45,6 +46,13 @@ struct SweepOdometryOptions {
   std::size_t max_pending_sweeps = 3;            // register anyway when the IMU lags this far
   std::string base_frame = "base_link";          // frame_id of the compensated sweeps
 };
+
+// The profile's `odometry` section as options, with T_base_imu from the IMU source's mount (cairnd and
+// `cairn map` both start from it).
+SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const SourceOptions& imu);
+// Where the lidar's rays start in the base frame: its mount, or for an actuated mount the sensor's
+// position at θ = 0 (it stays within the actuator's radius of it).
+Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar);
 
 // One registered sweep, valid during the register_ready() callback.
 struct RegisteredSweep {
@@ -74,10 +82,10 @@ class SweepOdometry {
   bool add_imu(const ImuSample& sample);
   bool add_track_encoders(const TrackEncoderSample& sample);
 
-  // Mapping thread. `cloud_in_base`: points in the base frame at their own times (a static mount's
-  // points transformed by T_base_sensor, an actuated mount's as the assembler gives them). A cloud
-  // with fewer than two distinct times is ignored.
-  void queue_sweep(const PointCloud& cloud_in_base, const Eigen::Vector3d& sensor_origin_in_base);
+  // Mapping thread. `cloud`: points at their own times, placed in the base frame by `T_base_sensor`
+  // while they are copied (a static mount's pose; identity for an actuated mount's sweep, which the
+  // assembler already gives in the base frame). A cloud with fewer than two distinct times is ignored.
+  void queue_sweep(const PointCloud& cloud, const Rigid3d& T_base_sensor, const Eigen::Vector3d& sensor_origin_in_base);
   // Registers the queued sweeps that are ready (all of them with `force`), oldest first, calling
   // `on_registered` for each. Returns how many were registered.
   std::size_t register_ready(bool force, const std::function<void(const RegisteredSweep&)>& on_registered);
