@@ -2,13 +2,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <numbers>
-#include <stdexcept>
-#include <string>
 
-#include <Eigen/Cholesky>
-#include <ceres/ceres.h>
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/problem.h>
+
+#include "pose_graph_solve.h"
 
 namespace cairn::mapping {
 namespace {
@@ -52,23 +51,12 @@ class RelativePoseResidual {
   Eigen::Matrix3d sqrt_information_;
 };
 
-Eigen::Matrix3d upper_cholesky_factor(const Eigen::Matrix3d& information) {
-  if (!information.allFinite() || !information.isApprox(information.transpose(), 1e-9)) {
-    throw std::invalid_argument("PoseGraph2d: constraint information must be finite and symmetric");
-  }
-  const Eigen::LLT<Eigen::Matrix3d> llt(information);
-  if (llt.info() != Eigen::Success) {
-    throw std::invalid_argument("PoseGraph2d: constraint information must be positive definite");
-  }
-  return llt.matrixU();
-}
+constexpr const char* kGraphName = "PoseGraph2d";
 
 }  // namespace
 
 PoseGraph2d::PoseGraph2d(const PoseGraph2dOptions& options) : options_(options) {
-  if (!(options.huber_scale >= 0.0) || options.max_iterations < 1 || options.num_threads < 1) {
-    throw std::invalid_argument("PoseGraph2d: need huber_scale >= 0, max_iterations >= 1, num_threads >= 1");
-  }
+  detail::check_pose_graph_options(options.huber_scale, options.max_iterations, options.num_threads, kGraphName);
 }
 
 std::size_t PoseGraph2d::add_node(PoseGraphNodeKind2d kind, const Rigid2d& initial_T_world_node) {
@@ -81,21 +69,14 @@ std::size_t PoseGraph2d::add_node(PoseGraphNodeKind2d kind, const Rigid2d& initi
 }
 
 void PoseGraph2d::add_constraint(const PoseGraphConstraint2d& c) {
-  if (c.from_node >= nodes_.size() || c.to_node >= nodes_.size()) {
-    throw std::out_of_range("PoseGraph2d::add_constraint: node " + std::to_string(std::max(c.from_node, c.to_node)) +
-                            " does not exist (" + std::to_string(nodes_.size()) + " nodes)");
-  }
-  if (c.from_node == c.to_node) throw std::invalid_argument("PoseGraph2d::add_constraint: from_node == to_node");
-  const Eigen::Matrix3d u = upper_cholesky_factor(c.information);
+  detail::check_constraint_ends(c.from_node, c.to_node, nodes_.size(), "PoseGraph2d::add_constraint");
+  const Eigen::Matrix3d u = detail::upper_cholesky_factor<3>(c.information, kGraphName);
   constraints_.push_back(c);
   whitening_.push_back({u});
 }
 
 const PoseGraph2d::Node& PoseGraph2d::node_at(std::size_t node) const {
-  if (node >= nodes_.size()) {
-    throw std::out_of_range("PoseGraph2d: node " + std::to_string(node) + " does not exist (" +
-                            std::to_string(nodes_.size()) + " nodes)");
-  }
+  detail::check_node_id(node, nodes_.size(), kGraphName);
   return nodes_[node];
 }
 
@@ -139,60 +120,39 @@ void PoseGraph2d::set_raw_pose(std::size_t node, const Eigen::Vector3d& x_y_thet
 
 Result<PoseGraphSolveSummary2d> PoseGraph2d::optimize() {
   const auto start = std::chrono::steady_clock::now();
-  PoseGraphSolveSummary2d out;
   if (constraints_.empty()) {
-    out.converged = true;
-    return out;
+    PoseGraphSolveSummary2d trivially_converged;
+    trivially_converged.converged = true;
+    return trivially_converged;
   }
   // Solve on a copy of the parameters so a failed solve leaves the graph untouched.
   std::vector<Node> work = nodes_;
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
+  ceres::Problem problem(detail::owning_problem_options());
   for (std::size_t i = 0; i < constraints_.size(); ++i) {
     const PoseGraphConstraint2d& c = constraints_[i];
     auto* cost = new ceres::AutoDiffCostFunction<RelativePoseResidual, 3, 3, 3>(
         new RelativePoseResidual(c.T_from_to, whitening_[i].sqrt_information));
-    const bool robust = options_.huber_scale > 0.0 &&
-                        (c.kind == PoseGraphConstraintKind2d::kLoopClosure || options_.robust_local_constraints);
-    ceres::LossFunction* loss = robust ? new ceres::HuberLoss(options_.huber_scale) : nullptr;
+    ceres::LossFunction* loss = detail::make_constraint_loss(
+        options_.huber_scale, c.kind == PoseGraphConstraintKind2d::kLoopClosure, options_.robust_local_constraints);
     problem.AddResidualBlock(cost, loss, work[c.from_node].pose, work[c.to_node].pose);
   }
   for (Node& n : work) {
     if (n.fixed && problem.HasParameterBlock(n.pose)) problem.SetParameterBlockConstant(n.pose);
   }
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options_.max_iterations;
-  solver_options.num_threads = options_.num_threads;
-  solver_options.logging_type = ceres::SILENT;
-  solver_options.minimizer_progress_to_stdout = false;
-  std::string why;
-  if (!solver_options.IsValid(&why)) {
-    solver_options.linear_solver_type = ceres::DENSE_QR;  // Ceres built without a sparse backend
-  }
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  out.initial_cost = summary.initial_cost;
-  out.final_cost = summary.final_cost;
-  out.iterations = static_cast<int>(summary.iterations.size());
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!summary.IsSolutionUsable() || !std::isfinite(summary.final_cost)) {
-    return Error{"pose graph optimisation failed: " + summary.message};
-  }
+  const detail::LevenbergMarquardtOutcome solved =
+      detail::solve_levenberg_marquardt(problem, options_.max_iterations, options_.num_threads);
+  if (!solved.usable) return Error{"pose graph optimisation failed: " + solved.message};
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     nodes_[i].pose[0] = work[i].pose[0];
     nodes_[i].pose[1] = work[i].pose[1];
     nodes_[i].pose[2] = wrap_angle(work[i].pose[2]);
   }
-  return out;
+  return detail::to_solve_summary<PoseGraphSolveSummary2d>(solved, start);
 }
 
 Eigen::Vector3d pose_graph_residual_2d(const PoseGraphConstraint2d& c, const Rigid2d& T_world_from,
                                        const Rigid2d& T_world_to) {
-  const RelativePoseResidual f(c.T_from_to, upper_cholesky_factor(c.information));
+  const RelativePoseResidual f(c.T_from_to, detail::upper_cholesky_factor<3>(c.information, kGraphName));
   const double from[3] = {T_world_from.translation().x(), T_world_from.translation().y(), T_world_from.angle_rad()};
   const double to[3] = {T_world_to.translation().x(), T_world_to.translation().y(), T_world_to.angle_rad()};
   Eigen::Vector3d r;
