@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace cairn::mapping {
 
@@ -43,6 +44,18 @@ std::optional<MultiResolutionSample3d> MultiResolutionTsdf3d::interpolate(const 
     if (!saturated || i + 1 == levels_.size()) return MultiResolutionSample3d{*s, static_cast<int>(i)};
   }
   return std::nullopt;
+}
+
+MultiResolutionTsdf3d MultiResolutionTsdf3d::copy_of_levels(int first_level) const {
+  if (first_level < 0 || first_level >= level_count()) {
+    throw std::out_of_range("MultiResolutionTsdf3d::copy_of_levels: no level " + std::to_string(first_level));
+  }
+  MultiResolutionTsdf3d copy;
+  copy.levels_.reserve(levels_.size() - static_cast<std::size_t>(first_level));
+  for (std::size_t i = static_cast<std::size_t>(first_level); i < levels_.size(); ++i) {
+    copy.levels_.push_back(levels_[i].clone());
+  }
+  return copy;
 }
 
 std::size_t MultiResolutionTsdf3d::memory_bytes() const {

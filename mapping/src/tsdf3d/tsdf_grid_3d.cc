@@ -126,6 +126,13 @@ std::size_t TsdfGrid3d::known_voxel_count() const {
   return n;
 }
 
+TsdfGrid3d TsdfGrid3d::clone() const {
+  TsdfGrid3d copy(TsdfGrid3dOptions{resolution_m_, truncation_distance_m_});
+  copy.blocks_.reserve(blocks_.size());
+  for (const auto& [key, block] : blocks_) copy.blocks_.emplace(key, std::make_unique<Block>(*block));
+  return copy;
+}
+
 std::size_t TsdfGrid3d::memory_bytes() const {
   // Node: key, pointer, next pointer, cached hash; plus the bucket array.
   constexpr std::size_t kNodeBytes = 4 * sizeof(void*);

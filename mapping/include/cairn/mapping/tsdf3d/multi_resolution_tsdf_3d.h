@@ -46,7 +46,14 @@ class MultiResolutionTsdf3d {
 
   std::size_t memory_bytes() const;
 
+  // A deep copy of levels first_level .. level_count() - 1 (its level 0 is this map's first_level):
+  // the coarse part a loop-closure search keeps of a finished submap. Throws std::out_of_range for a
+  // level outside [0, level_count()).
+  MultiResolutionTsdf3d copy_of_levels(int first_level) const;
+
  private:
+  MultiResolutionTsdf3d() = default;
+
   std::vector<TsdfGrid3d> levels_;
 };
 

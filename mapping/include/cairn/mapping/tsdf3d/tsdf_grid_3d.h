@@ -83,6 +83,9 @@ class TsdfGrid3d {
   // eight are known (the validity rule of thesis 5.5.3).
   std::optional<TsdfSample3d> interpolate(const Eigen::Vector3d& point_in_map) const;
 
+  // A deep copy (the grid itself is move-only: its blocks are owned).
+  TsdfGrid3d clone() const;
+
   std::size_t block_count() const { return blocks_.size(); }
   std::size_t known_voxel_count() const;
   std::size_t memory_bytes() const;  // blocks plus hash-table nodes, approximately

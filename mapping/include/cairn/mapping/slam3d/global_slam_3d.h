@@ -1,0 +1,140 @@
+#pragma once
+// Global 3D SLAM back-end (thesis 5.6, after Cartographer's global SLAM): the pose graph over the
+// lidar-inertial odometry's registered sweeps and submaps, loop-closure search by 3D branch and bound
+// on a worker pool, and background optimisation that yields the map->odom correction.
+//
+// Graph: one scan node per sweep, seeded at T_world_local * T_local_base; one submap node per submap
+// when it is first seen, seeded at T_world_local * T_local_submap. Local-match constraints tie every
+// submap to each sweep inserted into it (T_submap_base from the local frame) and odometry constraints
+// tie consecutive sweeps (T_previous_current from the local frame), both with the local weights.
+//
+// Searches: only finished (immutable) submaps are searched, never one the sweep was inserted into or
+// one closer than min_submap_separation (in submap order) to any of those. Every search_every_nth_sweep
+// new sweep is matched against the finished submaps whose origin lies within max_constraint_distance_m
+// of the sweep's current global estimate (nearest first, at most max_candidate_submaps); when a submap
+// finishes, sweeps_per_finished_submap of its sweeps (evenly spread) are matched the same way. A
+// (sweep, submap) pair is searched at most once. The seed is the current graph estimate; branch and
+// bound searches xyz and yaw around it (roll/pitch kept) and refines; an accepted match becomes a
+// loop-closure constraint submap->sweep with the loop-closure weights. The branch-and-bound pyramid of
+// a finished submap is built once, by the first worker that needs it, and shared by later searches;
+// beyond max_cached_matchers pyramids the least recently used is dropped (and rebuilt if needed again;
+// results do not depend on it). Searches run on the levels of the submap from matcher.map_level on
+// (refinement included); the finer ones are dropped when the submap finishes, which bounds the memory
+// of a long run.
+// Results come back from the workers through a mutex-guarded list and are added on the calling
+// thread, sorted by (sweep, submap) so the order never depends on thread timing.
+//
+// Optimisation: once optimize_every_n_sweeps sweeps were added since the last solve and new loop
+// closures are waiting, the graph (warm-started from its current poses) is solved. Background mode
+// copies it to a BackgroundPoseGraphOptimizer3d and takes the result at a later add_sweep(): all
+// solved node poses are replaced, nodes added since the snapshot are re-seeded with the new
+// correction, and T_world_local is recomputed from the newest solved sweep node (the local frame is
+// never moved). add_sweep() never waits for a search or a solve.
+// Lockstep mode (reproducible runs): searches still run on the pool while sweeps arrive, but at every
+// solve point add_sweep() waits for all searches, adds their results and solves synchronously, so two
+// runs on the same input give bit-identical poses (with pose_graph.num_threads = 1).
+//
+// Frames: "local" is the odometry frame of the producer, "world" the optimised map frame (node 0, the
+// first sweep or submap seen, is held fixed, so world starts equal to local). Points are in the base
+// frame at the sweep's T_local_base.
+// Not thread-safe: one thread calls add_sweep()/finish(); statistics() and T_world_local() from the
+// same thread.
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "cairn/core/time.h"
+#include "cairn/core/transform.h"
+#include "cairn/mapping/constraint_search/branch_and_bound_matcher_3d.h"
+#include "cairn/mapping/constraint_search/constraint_search_pool.h"
+#include "cairn/mapping/pose_graph/pose_graph_3d.h"
+#include "cairn/mapping/slam3d/submap_3d.h"
+
+namespace cairn::mapping {
+
+struct GlobalSlam3dOptions {
+  // Huber from 5 whitened units (0.5 m at the default loop-closure weight): a true closure against a
+  // long, stiff chain of half-overlapping submaps must still pull fully; only gross outliers are capped.
+  PoseGraph3dOptions pose_graph{.huber_scale = 5.0};
+  BranchAndBoundMatcher3dOptions matcher;
+  ConstraintSearchPoolOptions search_pool;     // worker threads and queue bound (a full queue drops searches)
+  double local_translation_weight = 10.0;      // 1/m, sqrt-information of submap->sweep and sweep->sweep constraints
+  double local_rotation_weight = 100.0;        // 1/rad
+  double loop_closure_translation_weight = 10.0;  // 1/m, sqrt-information of loop closures
+  double loop_closure_rotation_weight = 100.0;    // 1/rad
+  double max_constraint_distance_m = 15.0;     // candidate submaps: origin within this of the sweep's estimate
+  std::size_t max_candidate_submaps = 6;       // nearest first
+  std::size_t search_every_nth_sweep = 5;      // new sweeps matched against older finished submaps; 0 = never
+  std::size_t sweeps_per_finished_submap = 5;  // of a finished submap's sweeps, matched against other submaps; 0 = none
+  std::size_t min_submap_separation = 2;       // target index differs by at least this from the sweep's submaps
+  std::size_t optimize_every_n_sweeps = 20;    // sweeps between solves (solves need new loop closures); >= 1
+  std::size_t max_points_per_search = 1500;    // matching cloud: voxel-filtered, then every k-th point
+  double matching_voxel_m = 0.2;               // voxel filter edge of the matching cloud; 0 = none
+  std::size_t max_cached_matchers = 16;        // pyramids kept (least recently used dropped, rebuilt on demand); 0 = all
+  bool lockstep = false;                       // wait for searches and solve synchronously at solve points
+};
+
+struct GlobalSlam3dStatistics {
+  std::size_t sweeps = 0;
+  std::size_t submaps = 0;
+  std::size_t finished_submaps = 0;
+  std::size_t searches = 0;          // sweep-vs-submap branch-and-bound matches run
+  std::size_t accepted = 0;          // accepted matches = loop-closure constraints added
+  std::size_t rejected = 0;          // searches without an accepted match
+  std::size_t failed_searches = 0;   // matcher errors (no usable point, submap without known voxels)
+  std::size_t dropped_searches = 0;  // not run: the pool's queue was full
+  std::size_t matchers_built = 0;    // branch-and-bound pyramids built (rebuilds after eviction included)
+  std::size_t matcher_memory_bytes = 0;  // storage of the pyramids cached now
+  std::size_t optimizations = 0;     // successful solves whose result was applied
+  std::size_t failed_optimizations = 0;
+  double search_cpu_s = 0.0;         // worker time in searches and pyramid builds, summed over the workers
+  double optimization_s = 0.0;       // solve time, summed
+};
+
+class GlobalSlam3d {
+ public:
+  // Throws std::invalid_argument for inconsistent options (non-positive weights, negative voxel,
+  // optimize_every_n_sweeps = 0, invalid pool or pose-graph options). Matcher options can only be
+  // checked against a submap's map: if they do not fit it (e.g. map_level beyond its levels), that
+  // submap's searches fail and are counted in failed_searches.
+  explicit GlobalSlam3d(const GlobalSlam3dOptions& options);
+  ~GlobalSlam3d();
+  GlobalSlam3d(const GlobalSlam3d&) = delete;
+  GlobalSlam3d& operator=(const GlobalSlam3d&) = delete;
+
+  // After each registered sweep: its time, T_local_base at the sweep end, its motion-compensated points
+  // in the base frame at that time (any density; non-finite points are skipped, the cloud is filtered
+  // inside), and every submap the sweep was inserted into (the active ones and any that finished with
+  // this sweep; Submap3d::finished() tells which). A submap is read (beyond T_local_submap() and
+  // finished()) only once finished, so the producer may keep writing the active ones. Active submaps
+  // are kept alive by this object; when one finishes, its levels from matcher.map_level on are copied
+  // (MultiResolutionTsdf3d::copy_of_levels, for the searches) and the submap itself is released. Empty points or no submaps are allowed (the sweep is then only chained
+  // to the previous one and never searched). Returns the sweep's index (0, 1, ... in call order).
+  // Throws std::invalid_argument (nothing added) if T_local_base is not finite: a producer bug.
+  std::size_t add_sweep(Time time, const Rigid3d& T_local_base, std::span<const Eigen::Vector3f> points_in_base,
+                        std::span<const std::shared_ptr<const Submap3d>> inserted_into);
+
+  // World (map) from local (odometry) frame; identity until the first optimisation result is applied.
+  Rigid3d T_world_local() const;
+  // Current global estimate of every sweep so far, in input order.
+  std::vector<Rigid3d> trajectory() const;
+  std::vector<Time> trajectory_stamps() const;
+
+  // Waits for all searches and a running solve, adds every found constraint and runs one last
+  // synchronous optimisation (when any loop closure exists); returns the optimised T_world_base of
+  // every sweep in input order. Sweeps may still be added afterwards.
+  std::vector<Rigid3d> finish();
+
+  GlobalSlam3dStatistics statistics() const;
+  const PoseGraph3d& pose_graph() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cairn::mapping

@@ -1,0 +1,82 @@
+#include "cairn/mapping/chunked_point_cloud_map.h"
+
+#include <limits>
+#include <stdexcept>
+
+namespace cairn::mapping {
+
+ChunkedPointCloudMap::ChunkedPointCloudMap(const ChunkedPointCloudMapOptions& options) : options_(options) {
+  if (options.sweeps_per_chunk == 0) throw std::invalid_argument("ChunkedPointCloudMap: sweeps_per_chunk must be >= 1");
+  (void)VoxelPointCloudAccumulator(options.voxels);  // validates the voxel options now
+}
+
+void ChunkedPointCloudMap::insert(std::size_t sweep_index, const PointCloud& cloud_in_base, const Rigid3d& T_local_base) {
+  if (chunks_.empty() || chunks_.back().sweeps >= options_.sweeps_per_chunk) {
+    if (!chunks_.empty()) seal(chunks_.back());
+    Chunk c;
+    c.anchor_sweep_index = sweep_index;
+    c.T_anchor_local = T_local_base.inverse();
+    c.open = std::make_unique<VoxelPointCloudAccumulator>(options_.voxels);
+    chunks_.push_back(std::move(c));
+  }
+  Chunk& c = chunks_.back();
+  c.open->insert(cloud_in_base, c.T_anchor_local * T_local_base);
+  ++c.sweeps;
+}
+
+void ChunkedPointCloudMap::seal(Chunk& chunk) const {
+  if (!chunk.open) return;
+  const VoxelPointCloudAccumulator& a = *chunk.open;
+  chunk.sealed.clear();
+  chunk.sealed.reserve(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const VoxelPoint p = a.point(i);
+    chunk.sealed.push_back(p.position_in_map, 0, p.intensity, 0);
+  }
+  chunk.open.reset();
+}
+
+VoxelPointCloudAccumulator ChunkedPointCloudMap::assemble(
+    const std::function<std::optional<Rigid3d>(std::size_t)>& T_world_anchor) const {
+  VoxelAccumulatorOptions o = options_.voxels;
+  o.min_range_m = 0.0;  // chunk clouds are in their anchor's frame: ranges were applied on insertion
+  o.max_range_m = std::numeric_limits<double>::infinity();
+  VoxelPointCloudAccumulator out(o);
+  PointCloud open_points;
+  for (const Chunk& c : chunks_) {
+    const std::optional<Rigid3d> T = T_world_anchor(c.anchor_sweep_index);
+    if (!T) continue;
+    if (c.open) {
+      open_points.clear();
+      open_points.reserve(c.open->size());
+      for (std::size_t i = 0; i < c.open->size(); ++i) {
+        const VoxelPoint p = c.open->point(i);
+        open_points.push_back(p.position_in_map, 0, p.intensity, 0);
+      }
+      out.insert(open_points, *T);
+    } else {
+      out.insert(c.sealed, *T);
+    }
+  }
+  return out;
+}
+
+std::size_t ChunkedPointCloudMap::point_count() const {
+  std::size_t n = 0;
+  for (const Chunk& c : chunks_) n += c.open ? c.open->size() : c.sealed.size();
+  return n;
+}
+
+std::size_t ChunkedPointCloudMap::memory_bytes() const {
+  std::size_t bytes = 0;
+  for (const Chunk& c : chunks_) {
+    if (c.open) {
+      bytes += c.open->stats().memory_bytes;
+    } else {
+      bytes += c.sealed.size() * (sizeof(Eigen::Vector3f) + sizeof(std::int64_t) + sizeof(float) + sizeof(std::uint16_t));
+    }
+  }
+  return bytes;
+}
+
+}  // namespace cairn::mapping
