@@ -353,6 +353,7 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
   const Rigid3d T_end = to_rigid(trajectory_.control_points().back().pose);
   const mapping::InsertionResult3d insertion = submaps_->insert(ends_, origins_, normals_, T_end);
   result.submaps_finished = insertion.finished.size();
+  result.inserted_into.assign(insertion.inserted_into.begin(), insertion.inserted_into.end());
   for (const auto& f : insertion.finished) finished_.push_back(f);
   result.T_local_base = T_end;
   // Keep only what the next sweep needs (its fixed first control point and this sweep).

@@ -97,6 +97,7 @@ WheelInertialOdometry::WheelInertialOdometry(const WheelInertialOdometryOptions&
   require(options.window_size >= 2, "WheelInertialOdometryOptions.window_size must be >= 2");
   require(options.max_solver_iterations >= 1, "WheelInertialOdometryOptions.max_solver_iterations must be >= 1");
   require(options.init_static_duration_s > 0.0, "WheelInertialOdometryOptions.init_static_duration_s must be > 0");
+  require(options.init_max_gyro_rate_rad_s > 0.0, "WheelInertialOdometryOptions.init_max_gyro_rate_rad_s must be > 0");
   require(options.zero_velocity_sigma_m_s > 0.0 && options.zero_rotation_sigma_rad > 0.0 &&
               options.zero_translation_sigma_m > 0.0,
           "WheelInertialOdometryOptions.zero_*_sigma must be > 0");
@@ -196,7 +197,8 @@ Result<void> WheelInertialOdometry::add_track_encoders(const TrackEncoderSample&
 
 void WheelInertialOdometry::try_initialise(Time time) {
   Window& w = *window_;
-  if (!detector_.imu_at_rest()) {
+  const std::optional<ImuWindowStatistics> s = detector_.imu_statistics();
+  if (!detector_.imu_at_rest() || !s || s->mean_gyro_rad_s.norm() > options_.init_max_gyro_rate_rad_s) {
     w.rest_since.reset();
     w.gyro_sum.setZero();
     w.accel_sum.setZero();
@@ -206,7 +208,6 @@ void WheelInertialOdometry::try_initialise(Time time) {
   if (!w.rest_since) {
     w.rest_since = time;
   }
-  const std::optional<ImuWindowStatistics> s = detector_.imu_statistics();
   w.gyro_sum += s->mean_gyro_rad_s;  // means of overlapping windows: a smoothed average
   w.accel_sum += s->mean_accel_m_s2;
   ++w.rest_count;

@@ -213,6 +213,37 @@ TEST(WheelInertialOdometry, GravityAlignsFromStaticStartWithTiltedImu) {
   EXPECT_LT(r.states.back().T_odom_base.translation().norm(), 0.01);
 }
 
+TEST(WheelInertialOdometry, ASteadyTurnAtStartUpIsNotTakenForRestAndGyroBias) {
+  // Switched on while turning in place at 60 deg/s for 2 s, then at rest: the turning gyro is as quiet
+  // as a resting one, but its rate is no bias. The odometry initialises only once at rest, with a small
+  // bias, and its heading then stays put.
+  WheelInertialOdometry wio(test_options(false));
+  const double turn_rad_s = 60.0 * M_PI / 180.0;
+  bool initialised_while_turning = false;
+  for (int i = 0; i < 1600; ++i) {  // 4 s at 400 Hz
+    const double t = 1.0 + i / 400.0;
+    ImuSample s;
+    s.receive_time = Time::from_seconds(t);
+    s.angular_velocity_rad_s = Eigen::Vector3d(0, 0, t < 3.0 ? turn_rad_s : 0.0);
+    s.linear_acceleration_m_s2 = Eigen::Vector3d(0, 0, 9.80665);
+    ASSERT_TRUE(wio.add_imu(s).ok());
+    if (i % 4 == 0) {
+      TrackEncoderSample e;
+      e.receive_time = s.receive_time;
+      const double v = t < 3.0 ? 0.3 : 0.0;  // opposite track speeds: turning in place
+      e.left_velocity_m_s = -v;
+      e.right_velocity_m_s = v;
+      ASSERT_TRUE(wio.add_track_encoders(e).ok());
+    }
+    if (t < 3.0 && wio.latest()) initialised_while_turning = true;
+  }
+  EXPECT_FALSE(initialised_while_turning);
+  const std::optional<OdometryState> last = wio.latest();
+  ASSERT_TRUE(last.has_value());
+  EXPECT_LT(last->bias.gyro_rad_s.norm(), 0.01);
+  EXPECT_LT(Eigen::AngleAxisd(last->T_odom_base.rotation()).angle(), 0.01);  // no spin after initialisation
+}
+
 TEST(WheelInertialOdometry, PublishesEachImuSampleWithLowLatencyWhileSolving) {
   const RunResult r = run(drive_truth(), SensorNoise{}, test_options(true), 8.0, true);
   ASSERT_GT(r.latency_s.size(), 1000U);

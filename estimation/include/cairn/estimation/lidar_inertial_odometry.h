@@ -70,6 +70,8 @@ struct LidarOdometryResult {
   std::size_t valid_points = 0;
   std::size_t inserted_points = 0;
   std::size_t submaps_finished = 0;
+  // The submaps the sweep went into (the active ones, including any it finished), for the pose graph.
+  std::vector<std::shared_ptr<const mapping::Submap3d>> inserted_into;
   int iterations = 0;
   double initial_cost = 0.0;
   double final_cost = 0.0;

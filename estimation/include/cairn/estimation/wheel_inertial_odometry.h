@@ -20,6 +20,9 @@
 // Initialisation: gravity alignment from the first `init_static_duration_s` of IMU samples at rest
 // (IMU-only test of SteadyStateDetector): roll and pitch from the mean specific force, yaw = 0, the gyro
 // bias from the mean rate, the accelerometer bias 0; the base origin starts at the odometry origin.
+// A window whose mean rate exceeds init_max_gyro_rate_rad_s does not count as rest: a robot switched on
+// while turning at a constant rate has a quiet gyro too, and taking that rate as bias would make the
+// estimate spin for ever.
 // Until then latest() is empty and samples only feed the initialiser.
 //
 // Output path (no solve in it): every IMU sample extends the preintegration from the newest keyframe,
@@ -65,6 +68,8 @@ struct WheelInertialOdometryOptions {
   int max_solver_iterations = 10;        // Levenberg-Marquardt iterations per solve; >= 1
   bool threaded_solver = true;           // solve in a worker thread (false: inside add_imu)
   double init_static_duration_s = 0.5;   // at-rest IMU data needed for gravity alignment; > 0
+  double init_max_gyro_rate_rad_s = 0.02;  // a quiet gyro turning faster than this is a steady turn, not
+                                           // rest (MEMS biases are well below ~1 deg/s); no initialisation
   bool use_steady_state_updates = true;  // zero-velocity / zero-motion updates at rest
   double zero_velocity_sigma_m_s = 0.002;
   double zero_rotation_sigma_rad = 2e-4;
