@@ -54,3 +54,11 @@ sources:
 
 realtime:
   enabled: false                   # the simulator runs without CAP_SYS_NICE
+
+# Loop closure (cairn map --loop-closure; off in cairnd so the demo replay stays odometry only). The
+# search runs on the submaps' 0.3 m level (truncation 0.9 m), where a correct revisit of the simulated
+# building scores 0.28-0.31 with ~90 % of the points on known voxels.
+loop_closure:
+  enabled: false
+  search_level: 1
+  max_mean_abs_tsdf_m: 0.35

@@ -7,8 +7,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cairn/daemon/loop_closure_summary.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/recording_mapper_3d.h"
+#include "cairn/daemon/sweep_odometry.h"
 #include "cairn/mapping/evaluation/tum_trajectory.h"
 
 namespace cairn::cli {
@@ -20,6 +22,9 @@ void add_map_3d_options(CLI::App& command, Map3dArguments& arguments) {
       ->check(CLI::PositiveNumber);
   command.add_flag("--sweep-poses", arguments.sweep_poses_only,
                    "3D (MCAP input): trajectory with one pose per sweep end (default: at IMU rate)");
+  command.add_flag("--loop-closure", arguments.loop_closure,
+                   "3D (MCAP input): loop closure and pose-graph optimisation (the profile's loop_closure "
+                   "section; on even if it says enabled: false)");
 }
 
 int run_map_3d(const Map3dArguments& a) {
@@ -35,6 +40,7 @@ int run_map_3d(const Map3dArguments& a) {
   options.duration_limit_s = a.duration_s;
   options.poses_at_imu_rate = !a.sweep_poses_only;
   if (a.map_dir) options.map_dir = *a.map_dir;
+  if (a.loop_closure && !options.loop_closure) options.loop_closure = daemon::global_slam_3d_options(profile.loop_closure);
   const Result<daemon::RecordingMapper3dResult> r = daemon::map_recording_3d(a.recording, profile, options);
   if (!r) {
     fmt::print(stderr, "cairn map: {}\n", r.error().message);
@@ -62,6 +68,9 @@ int run_map_3d(const Map3dArguments& a) {
                      {"wall_time_s", r->wall_time_s},
                      {"lio_solve_time_s", r->solve_time_s},
                      {"real_time_factor", rtf}};
+    if (r->loop_closure) {
+      j["loop_closure"] = daemon::loop_closure_summary_json(*r->loop_closure);
+    }
     std::ofstream(*a.map_dir / "summary.json") << j.dump(2) << "\n";
   }
   if (!a.quiet && a.map_dir && r->slice_cells[0] > 0) {
@@ -73,6 +82,13 @@ int run_map_3d(const Map3dArguments& a) {
                "{} poses, {} map points; wall {:.2f} s (LIO solve {:.2f} s), real-time factor {:.2f}\n",
                r->recording_duration_s, r->sweeps, r->registered_sweeps, r->imu_samples, r->track_samples,
                r->decode_errors, poses.size(), r->map_points, r->wall_time_s, r->solve_time_s, rtf);
+    if (r->loop_closure) {
+      const mapping::GlobalSlam3dStatistics& s = *r->loop_closure;
+      fmt::print("loop closure: {} submaps, {} searches, {} accepted, {} dropped, {} optimisations; search CPU "
+                 "{:.2f} s, optimisation {:.2f} s\n",
+                 s.submaps, s.searches, s.accepted, s.dropped_searches, s.optimizations, s.search_cpu_s,
+                 s.optimization_s);
+    }
   }
   return 0;
 }

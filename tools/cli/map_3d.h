@@ -19,10 +19,11 @@ struct Map3dArguments {
   bool discrete = false;                 // one pose per sweep instead of the continuous-time trajectory
   std::optional<double> duration_s;      // map only the first seconds of the recording
   bool sweep_poses_only = false;         // trajectory: one pose per sweep end (default: IMU rate)
+  bool loop_closure = false;             // loop closure and pose graph even if the profile has it off
   bool quiet = false;
 };
 
-// Registers --discrete, --duration-s, --sweep-poses (the positional/required options stay with the caller).
+// Registers --discrete, --duration-s, --sweep-poses, --loop-closure (the positional/required options stay with the caller).
 void add_map_3d_options(CLI::App& command, Map3dArguments& arguments);
 
 // Exit code: 0 success, 1 mapping or output failure, 2 bad profile / unsupported input.

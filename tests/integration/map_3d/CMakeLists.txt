@@ -25,3 +25,9 @@ cairn_add_gtest(index_pulse_mapping_test SOURCES index_pulse_mapping_test.cc ${C
                 LIBS cairn_daemon cairn_sim nlohmann_json::nlohmann_json LABELS integration)
 target_include_directories(index_pulse_mapping_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
 add_dependencies(index_pulse_mapping_test cairnd)
+
+# Loop closure (GlobalSlam3d) on the first 50 s of the simulated loops-900m course: loop closures found,
+# the optimised trajectory close to the ground truth and no worse than the odometry.
+cairn_add_gtest(loop_closure_3d_test SOURCES loop_closure_3d_test.cc LIBS cairn_daemon LABELS integration)
+target_compile_definitions(loop_closure_3d_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+add_dependencies(loop_closure_3d_test cairn-sim)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -47,10 +48,11 @@ class CairndOdometry : public ::testing::Test {
               0);
   }
   // ctest runs each test in its own process: a test replays only what it needs.
-  static void replay(const char* run, const char* mode = "--lockstep") {
+  static void replay(const char* run, const char* mode = "--lockstep",
+                     const fs::path& profile = kSource / "config/profiles/sim.yaml") {
     const fs::path out = *dir_ / run;
     fs::create_directories(out);
-    ASSERT_EQ(run_to_completion({kCairnd.string(), "--config", (kSource / "config/profiles/sim.yaml").string(),
+    ASSERT_EQ(run_to_completion({kCairnd.string(), "--config", profile.string(),
                                  "--replay", recording_.string(), mode, "--output-dir", out.string()},
                                 out / "cairnd"),
               0)
@@ -87,6 +89,37 @@ TEST_F(CairndOdometry, RegistersEverySweepMapsItAtItsOdometryPoseAndRepeatsExact
   EXPECT_EQ(s["map"]["sweeps_at_odometry_pose"].get<int>(), lidar["sweeps_queued"].get<int>());
   EXPECT_EQ(s["odometry"]["trajectory"], "trajectory.tum");
   EXPECT_EQ(trajectory("a").size(), lidar["sweeps_queued"].get<std::size_t>());
+  EXPECT_GT(s["map"]["voxels"].get<int>(), 10000);
+}
+
+// The sim profile with loop_closure.enabled: cairnd runs GlobalSlam3d on its mapping thread (lockstep
+// here), reports it in summary.json and writes the optimised trajectory beside the odometry's. Six
+// seconds finish no submap, so nothing is searched and the optimised poses are the odometry's.
+TEST_F(CairndOdometry, RunsLoopClosureWhenTheProfileEnablesIt) {
+  std::string text = read_file(kSource / "config/profiles/sim.yaml");
+  const std::string off = "loop_closure:\n  enabled: false";
+  const std::size_t at = text.find(off);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, off.size(), "loop_closure:\n  enabled: true");
+  const fs::path profile = *dir_ / "sim-loop-closure.yaml";
+  std::ofstream(profile) << text;
+  ASSERT_NO_FATAL_FAILURE(replay("lc", "--lockstep", profile));
+  const nlohmann::json s = nlohmann::json::parse(read_file(*dir_ / "lc" / "summary.json"));
+  ASSERT_TRUE(s.contains("loop_closure")) << s.dump(2);
+  const auto& lc = s["loop_closure"];
+  EXPECT_EQ(lc["sweeps"].get<int>(), s["odometry"]["lidar"]["sweeps_queued"].get<int>());
+  EXPECT_GE(lc["submaps"].get<int>(), 1);
+  EXPECT_EQ(lc["accepted"].get<int>(), 0);
+  const mapping::Trajectory3d odometry = trajectory("lc");
+  const Result<mapping::Trajectory3d> optimized =
+      mapping::read_tum_trajectory_file((*dir_ / "lc" / "trajectory_optimized.tum").string());
+  ASSERT_TRUE(optimized.ok()) << optimized.error().message;
+  ASSERT_EQ(optimized->size(), odometry.size());
+  for (std::size_t i = 0; i < odometry.size(); ++i) {
+    EXPECT_EQ(optimized->at(i).stamp, odometry[i].stamp);
+    EXPECT_LT((optimized->at(i).T_world_sensor.translation() - odometry[i].T_world_sensor.translation()).norm(), 1e-6);
+  }
+  EXPECT_TRUE(fs::exists(*dir_ / "lc" / "map.ply"));
   EXPECT_GT(s["map"]["voxels"].get<int>(), 10000);
 }
 

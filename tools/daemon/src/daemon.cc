@@ -27,6 +27,7 @@
 #include "cairn/daemon/can_track_encoder_stage.h"
 #include "cairn/daemon/device_source.h"
 #include "cairn/daemon/health_monitor.h"
+#include "cairn/daemon/loop_closure_summary.h"
 #include "cairn/daemon/mapping_stage.h"
 #include "cairn/daemon/sweep_odometry.h"
 #include "cairn/daemon/measurement_queue.h"
@@ -268,6 +269,10 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     const SourceOptions& lidar = *odometry_in->lidar;
     mo.sensor_origin_in_base = lidar_origin_in_base(lidar);
     if (o.write_map) mo.trajectory_path = o.output_dir / "trajectory.tum";
+    if (p.profile.loop_closure.enabled) {
+      mo.loop_closure = global_slam_3d_options(p.profile.loop_closure);
+      mo.loop_closure->lockstep = o.lockstep;  // lockstep replay: reproducible loop closures too
+    }
     mapping_odometry = mo;
     logger("daemon")->info("odometry: lidar '{}', IMU '{}', tracks '{}' ({})", lidar.name, odometry_in->imu->name,
                            odometry_in->tracks->name, so.discrete ? "discrete" : "continuous-time");
@@ -629,6 +634,11 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                 {"voxels", m.voxels}, {"voxel_size_m", p.profile.mapping.voxel_size_m},
                 {"file", p.mapping_stage->map_written() ? "map.ply" : ""}, {"sweeps_at_origin", m.sweeps_at_origin},
                 {"sweeps_at_odometry_pose", m.sweeps_registered}, {"sweeps_not_mapped", m.sweeps_not_mapped}};
+  }
+  if (p.mapping_stage) {
+    if (const std::optional<mapping::GlobalSlam3dStatistics> l = p.mapping_stage->loop_closure_stats()) {
+      j["loop_closure"] = loop_closure_summary_json(*l);
+    }
   }
   if (p.odometry) {
     const SweepOdometryStats s = p.odometry->stats();

@@ -28,6 +28,14 @@ MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, O
       odometry_(std::move(odometry)),
       accumulator_(accumulator_options(options)) {
   accumulator_.reserve(1 << 20);
+  if (odometry_ && odometry_->loop_closure) {
+    slam_ = std::make_unique<mapping::GlobalSlam3d>(*odometry_->loop_closure);
+    if (!map_path_.empty()) {
+      mapping::ChunkedPointCloudMapOptions chunks;
+      chunks.voxels = accumulator_options(options);
+      chunks_ = std::make_unique<mapping::ChunkedPointCloudMap>(chunks);
+    }
+  }
   if (odometry_ && !odometry_->trajectory_path.empty()) {
     trajectory_.open(odometry_->trajectory_path, std::ios::out | std::ios::trunc);
     if (!trajectory_) throw std::runtime_error("cannot write the trajectory " + odometry_->trajectory_path.string());
@@ -90,9 +98,18 @@ void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
     trajectory_ << mapping::format_tum_trajectory({{r.result.time, r.result.T_local_base}});
     trajectory_.flush();  // a killed daemon keeps every pose written so far
   }
+  Rigid3d T_world_local;
+  if (slam_) {
+    slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+    if (chunks_) chunks_->insert(slam_sweeps_, r.compensated, r.result.T_local_base);
+    ++slam_sweeps_;
+    T_world_local = slam_->T_world_local();
+  }
   if (observer_ != nullptr) {
     observer_->on_sweep(r.compensated);
-    observer_->on_lidar_pose(r.result.time, r.result.T_local_base, r.T_local_odom);
+    std::optional<Rigid3d> T_world_odom;
+    if (r.T_local_odom) T_world_odom = T_world_local * *r.T_local_odom;
+    observer_->on_lidar_pose(r.result.time, T_world_local * r.result.T_local_base, T_world_odom);
   }
   offer_map(now);
 }
@@ -105,6 +122,7 @@ void MappingStage::finish() {
   if (odometry_) {
     odometry_->odometry->register_ready(true, [this](const RegisteredSweep& r) { map_registered(r, monotonic_now()); });
   }
+  if (slam_) finish_loop_closure();
   memory_bytes_.store(accumulator_.stats().memory_bytes, std::memory_order_relaxed);
   if (observer_ != nullptr && accumulator_.size() > 0) observer_->on_map(accumulator_, last_frame_time_);  // final map
   if (map_path_.empty()) return;
@@ -115,6 +133,32 @@ void MappingStage::finish() {
   } catch (const std::exception& e) {
     logger("mapping")->error("could not write the map: {}", e.what());
   }
+}
+
+// The final optimisation; then the optimised trajectory and the map re-assembled at the optimised poses.
+void MappingStage::finish_loop_closure() {
+  const std::vector<Rigid3d> world = slam_->finish();
+  loop_closure_stats_ = slam_->statistics();
+  const std::vector<Time> stamps = slam_->trajectory_stamps();
+  if (!odometry_->trajectory_path.empty() && stamps.size() == world.size()) {
+    mapping::Trajectory3d optimized;
+    optimized.reserve(world.size());
+    for (std::size_t k = 0; k < world.size(); ++k) optimized.push_back({stamps[k], world[k]});
+    const std::filesystem::path path = odometry_->trajectory_path.parent_path() / "trajectory_optimized.tum";
+    if (Result<void> w = mapping::write_tum_trajectory_file(path.string(), optimized); !w) {
+      logger("mapping")->error("could not write {}: {}", path.string(), w.error().message);
+    }
+  }
+  if (chunks_) {
+    accumulator_ = chunks_->assemble([&](std::size_t anchor) -> std::optional<Rigid3d> {
+      if (anchor >= world.size()) return std::nullopt;
+      return world[anchor];
+    });
+    voxels_.store(accumulator_.size(), std::memory_order_relaxed);
+    chunks_.reset();
+  }
+  logger("mapping")->info("loop closure: {} searches, {} accepted, {} optimisations", loop_closure_stats_->searches,
+                          loop_closure_stats_->accepted, loop_closure_stats_->optimizations);
 }
 
 MappingStats MappingStage::stats() const {

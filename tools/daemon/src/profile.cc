@@ -601,6 +601,20 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});
   }
 
+  if (std::optional<ConfigMap> map = root.optional_map("loop_closure")) {
+    LoopClosureOptions& l = profile.loop_closure;
+    l.enabled = map->optional<bool>("enabled", l.enabled);
+    l.search_threads = map->optional<std::int32_t>("search_threads", l.search_threads, {1, 64});
+    l.search_level = map->optional<std::int32_t>("search_level", l.search_level, {0, 7});
+    l.max_constraint_distance_m =
+        map->optional<double>("max_constraint_distance_m", l.max_constraint_distance_m, {0.0, 1e4, true});
+    l.search_window_xy_m = map->optional<double>("search_window_xy_m", l.search_window_xy_m, {0.0, 1e3, true});
+    l.search_window_z_m = map->optional<double>("search_window_z_m", l.search_window_z_m, {0.0, 1e3, true});
+    l.search_window_yaw_deg = map->optional<double>("search_window_yaw_deg", l.search_window_yaw_deg, {0.0, 180.0});
+    l.max_mean_abs_tsdf_m = map->optional<double>("max_mean_abs_tsdf_m", l.max_mean_abs_tsdf_m, {0.0, 10.0, true});
+    l.optimize_every_n_sweeps = map->optional<std::int32_t>("optimize_every_n_sweeps", l.optimize_every_n_sweeps, {1, 100000});
+  }
+
   if (std::optional<ConfigMap> map = root.optional_map("dds")) {
     DdsOptions& d = profile.dds;
     d.enabled = map->optional<bool>("enabled", d.enabled);

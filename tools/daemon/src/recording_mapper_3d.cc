@@ -26,6 +26,7 @@
 #include "cairn/drivers/xsens/xsens_mtdata2_decoder.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
 #include "cairn/daemon/velodyne_source_options.h"
+#include "cairn/mapping/chunked_point_cloud_map.h"
 #include "cairn/mapping/occupancy_slice.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
@@ -81,13 +82,24 @@ class Mapper final : public drivers::XbusFrameSink {
         tracks_(track_config(tracks)),
         sensor_origin_(lidar_origin_in_base(lidar)) {
     points_.reserve(drivers::VelodynePacketDecoder::kMaxPointsPerPacket);
+    if (options.loop_closure) {
+      mapping::GlobalSlam3dOptions slam = *options.loop_closure;
+      slam.lockstep = true;  // offline: the same recording always gives the same map
+      slam_ = std::make_unique<mapping::GlobalSlam3d>(slam);
+    }
     if (!options.map_dir.empty()) {
       mapping::VoxelAccumulatorOptions map;
       map.voxel_size_m = profile.mapping.voxel_size_m;
       map.max_points = profile.mapping.max_points;
       map.min_range_m = lidar.lidar ? lidar.lidar->min_range_m : 0.3;
       map.max_range_m = lidar.lidar ? lidar.lidar->max_range_m : 120.0;
-      map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(map);
+      if (options.loop_closure) {
+        mapping::ChunkedPointCloudMapOptions chunks;
+        chunks.voxels = map;
+        chunked_map_ = std::make_unique<mapping::ChunkedPointCloudMap>(chunks);
+      } else {
+        map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(map);
+      }
       slice_.resolution_m = profile.mapping.slice_resolution_m;
       slice_.obstacle_min_height_m = profile.mapping.slice_obstacle_min_height_m;
       slice_.obstacle_max_height_m = profile.mapping.slice_obstacle_max_height_m;
@@ -158,6 +170,7 @@ class Mapper final : public drivers::XbusFrameSink {
       odometry_.queue_sweep(c, Rigid3d(), sensor_origin_);
     });
     drain(true);
+    if (slam_) apply_loop_closure();
   }
 
   Result<void> write_map() {
@@ -212,13 +225,40 @@ class Mapper final : public drivers::XbusFrameSink {
     if (r.result.registered) ++result_.registered_sweeps;
     result_.solve_time_s += r.result.solve_time_s;
     result_.sweep_poses.push_back({r.result.time, r.result.T_local_base});
+    const std::size_t sweep = result_.sweep_poses.size() - 1;
     while (!imu_times_.empty() && imu_times_.front() <= r.result.time) {
       if (const auto pose = odometry_.lidar_pose_at(imu_times_.front())) {
         result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
+        imu_pose_sweep_.push_back(sweep);
       }
       imu_times_.pop_front();
     }
     if (map_) map_->insert(r.compensated, r.result.T_local_base);
+    if (slam_) {
+      slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+      if (chunked_map_) chunked_map_->insert(sweep, r.compensated, r.result.T_local_base);
+    }
+  }
+
+  // After the last sweep: the final optimisation, then every output moved into its world frame. An
+  // IMU-rate pose takes the correction of the sweep that ends at or after it.
+  void apply_loop_closure() {
+    const std::vector<Rigid3d> world = slam_->finish();
+    result_.loop_closure = slam_->statistics();
+    if (world.size() != result_.sweep_poses.size()) return;  // cannot happen: one GlobalSlam3d sweep per record()
+    std::vector<Rigid3d> correction(world.size());
+    for (std::size_t k = 0; k < world.size(); ++k) {
+      correction[k] = world[k] * result_.sweep_poses[k].T_world_sensor.inverse();
+      result_.sweep_poses[k].T_world_sensor = world[k];
+    }
+    for (std::size_t i = 0; i < result_.imu_rate_poses.size(); ++i) {
+      result_.imu_rate_poses[i].T_world_sensor = correction[imu_pose_sweep_[i]] * result_.imu_rate_poses[i].T_world_sensor;
+    }
+    if (chunked_map_) {
+      map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(chunked_map_->assemble(
+          [&](std::size_t anchor) -> std::optional<Rigid3d> { return world.at(anchor); }));
+      chunked_map_.reset();
+    }
   }
 
   const RecordingMapper3dOptions& options_;
@@ -241,6 +281,9 @@ class Mapper final : public drivers::XbusFrameSink {
   Eigen::Vector3d sensor_origin_;
   std::deque<Time> imu_times_;
   std::unique_ptr<mapping::VoxelPointCloudAccumulator> map_;
+  std::unique_ptr<mapping::ChunkedPointCloudMap> chunked_map_;  // with loop closure, until finish()
+  std::unique_ptr<mapping::GlobalSlam3d> slam_;
+  std::vector<std::size_t> imu_pose_sweep_;  // sweep covering each imu_rate_poses entry
   mapping::OccupancySliceOptions slice_;
   RecordingMapper3dResult result_;
 };
@@ -256,6 +299,7 @@ RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile&
     o.discrete = from_profile.discrete;
   }
   o.wio.threaded_solver = false;
+  if (profile.loop_closure.enabled) o.loop_closure = global_slam_3d_options(profile.loop_closure);
   return o;
 }
 

@@ -32,6 +32,19 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   return o;
 }
 
+mapping::GlobalSlam3dOptions global_slam_3d_options(const LoopClosureOptions& l) {
+  mapping::GlobalSlam3dOptions o;
+  o.search_pool.num_threads = l.search_threads;
+  o.matcher.map_level = l.search_level;
+  o.max_constraint_distance_m = l.max_constraint_distance_m;
+  o.matcher.linear_search_window_xy_m = l.search_window_xy_m;
+  o.matcher.linear_search_window_z_m = l.search_window_z_m;
+  o.matcher.angular_search_window_deg = l.search_window_yaw_deg;
+  o.matcher.max_mean_abs_tsdf_m = l.max_mean_abs_tsdf_m;
+  o.optimize_every_n_sweeps = static_cast<std::size_t>(l.optimize_every_n_sweeps);
+  return o;
+}
+
 Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar) {
   if (!lidar.actuated_mount) return lidar.T_base_sensor.translation();
   return drivers::ActuatedSweepAssembler::base_from_sensor(lidar.actuated_mount->T_base_actuator, lidar.T_base_sensor,
@@ -101,6 +114,8 @@ void SweepOdometry::register_front(bool forced, const std::function<void(const R
   in.time_offsets_ns = s.cloud.time_offsets_ns();
   in.sensor_origin_in_base = s.sensor_origin;
   const Result<estimation::LidarOdometryResult> r = lio_.add_sweep(in);
+  // Finished submaps reach the pose graph through r->inserted_into; the LIO's own list is not kept.
+  (void)lio_.take_finished_submaps();
   if (!r) {
     sweeps_rejected_.fetch_add(1, std::memory_order_relaxed);
   } else {

@@ -247,6 +247,7 @@ robot:
   start_yaw_deg: 0
   turn_rate_deg_s: 60
   path:
+    - {wait_s: 3}   # switched on at rest: the odometry initialises before the robot moves
     - {to_m: [5, 20], speed_m_s: 1.2}
     - {to_m: [10, 22], speed_m_s: 1.2}
     - {to_m: [5, 8], speed_m_s: 1.2}

@@ -12,6 +12,13 @@
 // covers a queued sweep (SweepOdometry::needs_registration_at), so registration does not wait for the
 // next sweep (in lockstep replay the measurement thread then waits for that registration, see
 // SweepOdometry::wait_until_registered_through, so the result depends only on the input order).
+//
+// With loop closure (MappingOdometry::loop_closure), every registered sweep also goes to a
+// GlobalSlam3d on this thread (its searches and solves run on their own threads; lockstep when the
+// daemon replays in lockstep). The observer then gets poses and the map -> odom correction in its
+// optimised world frame; the live accumulated map stays in the odometry frame, but map.ply is
+// assembled at finish() from chunks of sweeps placed by the optimised poses, and
+// trajectory_optimized.tum (beside trajectory.tum) holds the optimised pose of every sweep.
 
 #include <atomic>
 #include <cstdint>
@@ -28,6 +35,8 @@
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage.h"
 #include "cairn/daemon/sweep_odometry.h"
+#include "cairn/mapping/chunked_point_cloud_map.h"
+#include "cairn/mapping/slam3d/global_slam_3d.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
 
 namespace cairn::daemon {
@@ -50,6 +59,7 @@ struct MappingOdometry {
   std::uint32_t lidar_source_index = 0;     // LidarSweep::source_index of the odometry lidar
   Eigen::Vector3d sensor_origin_in_base = Eigen::Vector3d::Zero();  // the lidar's origin (static part)
   std::filesystem::path trajectory_path;    // empty: none; else one TUM line per registered sweep
+  std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt: odometry only
 };
 
 class MappingStage : public Stage {
@@ -67,11 +77,14 @@ class MappingStage : public Stage {
   void set_observer(CloudObserver* observer) { observer_ = observer; }
   const std::filesystem::path& map_path() const { return map_path_; }
   bool map_written() const { return map_written_.load(); }
+  // With loop closure, after finish() (the stage's thread has stopped): its statistics.
+  std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats() const { return loop_closure_stats_; }
 
  private:
   void map_at_origin(const LidarSweep& sweep, Time now);
   void map_registered(const RegisteredSweep& r, Time now);
   void offer_map(Time now);
+  void finish_loop_closure();
 
   BoundedQueue& input_;
   ObjectPool<LidarSweep>& sweeps_;
@@ -91,6 +104,10 @@ class MappingStage : public Stage {
   std::atomic<bool> map_written_{false};
   CloudObserver* observer_ = nullptr;
   Time last_frame_time_;
+  std::unique_ptr<mapping::GlobalSlam3d> slam_;
+  std::unique_ptr<mapping::ChunkedPointCloudMap> chunks_;  // the map the pose graph can move
+  std::size_t slam_sweeps_ = 0;
+  std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats_;
 };
 
 }  // namespace cairn::daemon

@@ -187,6 +187,21 @@ struct OdometryOptions {
   double path_period_s = 1.0;               // rt/path at most this often; 0: off
 };
 
+// Loop closure on the lidar-inertial odometry's submaps (mapping/slam3d/global_slam_3d.h): a 3D pose
+// graph, branch-and-bound constraint search on worker threads, background optimisation.
+struct LoopClosureOptions {
+  bool enabled = false;                     // `cairn map --loop-closure` turns it on for one run
+  int search_threads = 1;                   // constraint-search workers; 1..64
+  int search_level = 1;                     // level of the odometry's multi-resolution submaps searched
+                                            // and kept for loop closure (0 = finest); 0..7
+  double max_constraint_distance_m = 15.0;  // candidate submaps: origin within this of the sweep
+  double search_window_xy_m = 3.0;          // half-widths of the branch-and-bound window
+  double search_window_z_m = 0.5;
+  double search_window_yaw_deg = 20.0;
+  double max_mean_abs_tsdf_m = 0.05;        // acceptance threshold (eq. 5.18, per point)
+  int optimize_every_n_sweeps = 20;         // background optimisation cadence; 1..100000
+};
+
 // The DDS outlet (tools/daemon/dds_outlet.h): ROS 2-compatible topics on Cyclone DDS.
 struct DdsOptions {
   bool enabled = false;              // off by default: DDS discovery goes out on every interface
@@ -215,6 +230,7 @@ struct RobotProfile {
   RealtimeOptions realtime;
   MappingOptions mapping;
   OdometryOptions odometry;
+  LoopClosureOptions loop_closure;
   DdsOptions dds;
 
   const SourceOptions* find_source(const std::string& source_name) const;

@@ -20,6 +20,12 @@
 // its 2D slice (mapping/occupancy_slice.h, the profile's mapping.slice_* keys) as occupancy.png +
 // occupancy.yaml (occupancy_image.h).
 //
+// With loop_closure set, every registered sweep also goes to a GlobalSlam3d (lockstep: reproducible)
+// with the submaps it was inserted into; the outputs are then in its optimised world frame after a
+// final optimisation: sweep poses from GlobalSlam3d::finish(), IMU-rate poses moved by the correction
+// of the sweep that covers them, and the map assembled from chunks of consecutive sweeps
+// (mapping/chunked_point_cloud_map.h) placed by their optimised first sweep.
+//
 // Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is
 // can_encoder (CAN encoder angles are not replayed here), and Ouster lidars.
 
@@ -34,6 +40,7 @@
 #include "cairn/estimation/lidar_inertial_odometry.h"
 #include "cairn/estimation/wheel_inertial_odometry.h"
 #include "cairn/mapping/evaluation/tum_trajectory.h"
+#include "cairn/mapping/slam3d/global_slam_3d.h"
 
 namespace cairn::daemon {
 
@@ -44,10 +51,12 @@ struct RecordingMapper3dOptions {
   std::optional<double> duration_limit_s;        // stop this long after the first message
   bool poses_at_imu_rate = true;                 // also fill RecordingMapper3dResult::imu_rate_poses
   std::filesystem::path map_dir;                 // empty: no map; else writes <map_dir>/map.ply
+  std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt: odometry only
 };
 
 // The defaults used by `cairn map` for a profile: the profile's `odometry` section as cairnd reads it
-// (sweep_odometry_options: T_base_imu from the first xsens_mti source), threaded_solver = false.
+// (sweep_odometry_options: T_base_imu from the first xsens_mti source), threaded_solver = false, and
+// loop closure (lockstep) when the profile's loop_closure.enabled is set.
 RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile& profile);
 
 struct RecordingMapper3dResult {
@@ -66,6 +75,7 @@ struct RecordingMapper3dResult {
   double recording_duration_s = 0.0;      // first to last message used
   double wall_time_s = 0.0;
   double solve_time_s = 0.0;              // sum of the LIO solve times
+  std::optional<mapping::GlobalSlam3dStatistics> loop_closure;  // with options.loop_closure
 };
 
 // Error when the file is no readable MCAP, the profile lacks a supported lidar, an IMU or the tracks

@@ -36,6 +36,7 @@
 #include "cairn/daemon/profile.h"
 #include "cairn/estimation/lidar_inertial_odometry.h"
 #include "cairn/estimation/wheel_inertial_odometry.h"
+#include "cairn/mapping/slam3d/global_slam_3d.h"
 
 namespace cairn::daemon {
 
@@ -50,6 +51,8 @@ struct SweepOdometryOptions {
 // The profile's `odometry` section as options, with T_base_imu from the IMU source's mount (cairnd and
 // `cairn map` both start from it).
 SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const SourceOptions& imu);
+// The profile's `loop_closure` section as GlobalSlam3d options (cairnd and `cairn map`).
+mapping::GlobalSlam3dOptions global_slam_3d_options(const LoopClosureOptions& loop_closure);
 // Where the lidar's rays start in the base frame: its mount, or for an actuated mount the sensor's
 // position at θ = 0 (it stays within the actuator's radius of it).
 Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar);
@@ -59,6 +62,7 @@ struct RegisteredSweep {
   estimation::LidarOdometryResult result;  // result.T_local_base at result.time (the sweep end)
   Time start_time;
   const PointCloud& compensated;           // base frame at the sweep end; intensities and rings kept
+  // result.inserted_into: the submaps the sweep went into (GlobalSlam3d::add_sweep).
   // T_local_odom: the lidar-inertial frame ("map") from the wheel-inertial frame ("odom") at the sweep
   // end, the correction a ROS map -> odom transform carries; nullopt when the WIO had no pose then.
   std::optional<Rigid3d> T_local_odom;

@@ -1,0 +1,80 @@
+// The profile's loop_closure section: its keys, their ranges, and the GlobalSlam3d options cairnd and
+// `cairn map` build from it.
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cairn/core/config_error.h"
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/sweep_odometry.h"
+
+namespace cairn::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write_profile(const std::string& name, const std::string& loop_closure) {
+  const fs::path dir = fs::temp_directory_path() / "cairn_profile_loop_closure";
+  fs::create_directories(dir);
+  const fs::path path = dir / (name + ".yaml");
+  std::ofstream(path) << "description: \"test\"\nsources:\n  - name: imu\n    device: xsens_mti\n"
+                         "    serial: {device_path: /dev/ttyUSB0}\n    expected_rate_hz: 400\n"
+                         "realtime: {enabled: false}\n"
+                      << loop_closure;
+  return path;
+}
+
+std::string error_of(const fs::path& path) {
+  try {
+    (void)load_robot_profile(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ProfileLoopClosure, OffByDefault) {
+  const RobotProfile p = load_robot_profile(write_profile("default", ""));
+  EXPECT_FALSE(p.loop_closure.enabled);
+}
+
+TEST(ProfileLoopClosure, KeysAreReadAndBecomeGlobalSlamOptions) {
+  const RobotProfile p = load_robot_profile(write_profile("keys", R"(loop_closure:
+  enabled: true
+  search_threads: 3
+  max_constraint_distance_m: 25
+  search_window_xy_m: 4.5
+  search_window_z_m: 0.75
+  search_window_yaw_deg: 35
+  max_mean_abs_tsdf_m: 0.08
+  optimize_every_n_sweeps: 7
+)"));
+  const LoopClosureOptions& l = p.loop_closure;
+  EXPECT_TRUE(l.enabled);
+  EXPECT_EQ(l.search_threads, 3);
+  const mapping::GlobalSlam3dOptions o = global_slam_3d_options(l);
+  EXPECT_EQ(o.search_pool.num_threads, 3);
+  EXPECT_DOUBLE_EQ(o.max_constraint_distance_m, 25.0);
+  EXPECT_DOUBLE_EQ(o.matcher.linear_search_window_xy_m, 4.5);
+  EXPECT_DOUBLE_EQ(o.matcher.linear_search_window_z_m, 0.75);
+  EXPECT_DOUBLE_EQ(o.matcher.angular_search_window_deg, 35.0);
+  EXPECT_DOUBLE_EQ(o.matcher.max_mean_abs_tsdf_m, 0.08);
+  EXPECT_EQ(o.optimize_every_n_sweeps, 7U);
+  EXPECT_NO_THROW(mapping::GlobalSlam3d{o});
+}
+
+TEST(ProfileLoopClosure, UnknownKeysAndOutOfRangeValuesNameTheLine) {
+  const std::string unknown = error_of(write_profile("unknown", "loop_closure:\n  search_window_m: 3\n"));
+  EXPECT_NE(unknown.find("search_window_m"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find(":9:"), std::string::npos) << unknown;
+  const std::string threads = error_of(write_profile("threads", "loop_closure:\n  search_threads: 0\n"));
+  EXPECT_NE(threads.find("search_threads"), std::string::npos) << threads;
+  const std::string window = error_of(write_profile("window", "loop_closure:\n  search_window_xy_m: 0\n"));
+  EXPECT_NE(window.find("search_window_xy_m"), std::string::npos) << window;
+}
+
+}  // namespace
+}  // namespace cairn::daemon
