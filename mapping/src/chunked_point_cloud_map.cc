@@ -4,6 +4,19 @@
 #include <stdexcept>
 
 namespace cairn::mapping {
+namespace {
+
+// One point per voxel, in the accumulator's frame.
+void copy_voxels(const VoxelPointCloudAccumulator& voxels, PointCloud& out) {
+  out.clear();
+  out.reserve(voxels.size());
+  for (std::size_t i = 0; i < voxels.size(); ++i) {
+    const VoxelPoint p = voxels.point(i);
+    out.push_back(p.position_in_map, 0, p.intensity, 0);
+  }
+}
+
+}  // namespace
 
 ChunkedPointCloudMap::ChunkedPointCloudMap(const ChunkedPointCloudMapOptions& options) : options_(options) {
   if (options.sweeps_per_chunk == 0) throw std::invalid_argument("ChunkedPointCloudMap: sweeps_per_chunk must be >= 1");
@@ -26,13 +39,7 @@ void ChunkedPointCloudMap::insert(std::size_t sweep_index, const PointCloud& clo
 
 void ChunkedPointCloudMap::seal(Chunk& chunk) const {
   if (!chunk.open) return;
-  const VoxelPointCloudAccumulator& a = *chunk.open;
-  chunk.sealed.clear();
-  chunk.sealed.reserve(a.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const VoxelPoint p = a.point(i);
-    chunk.sealed.push_back(p.position_in_map, 0, p.intensity, 0);
-  }
+  copy_voxels(*chunk.open, chunk.sealed);
   chunk.open.reset();
 }
 
@@ -47,12 +54,7 @@ VoxelPointCloudAccumulator ChunkedPointCloudMap::assemble(
     const std::optional<Rigid3d> T = T_world_anchor(c.anchor_sweep_index);
     if (!T) continue;
     if (c.open) {
-      open_points.clear();
-      open_points.reserve(c.open->size());
-      for (std::size_t i = 0; i < c.open->size(); ++i) {
-        const VoxelPoint p = c.open->point(i);
-        open_points.push_back(p.position_in_map, 0, p.intensity, 0);
-      }
+      copy_voxels(*c.open, open_points);
       out.insert(open_points, *T);
     } else {
       out.insert(c.sealed, *T);

@@ -100,9 +100,9 @@ void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
   }
   Rigid3d T_world_local;
   if (slam_) {
-    slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
-    if (chunks_) chunks_->insert(slam_sweeps_, r.compensated, r.result.T_local_base);
-    ++slam_sweeps_;
+    const std::size_t sweep =
+        slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+    if (chunks_) chunks_->insert(sweep, r.compensated, r.result.T_local_base);
     T_world_local = slam_->T_world_local();
   }
   if (observer_ != nullptr) {

@@ -106,7 +106,6 @@ class MappingStage : public Stage {
   Time last_frame_time_;
   std::unique_ptr<mapping::GlobalSlam3d> slam_;
   std::unique_ptr<mapping::ChunkedPointCloudMap> chunks_;  // the map the pose graph can move
-  std::size_t slam_sweeps_ = 0;
   std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats_;
 };
 
