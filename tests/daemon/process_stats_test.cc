@@ -80,7 +80,14 @@ TEST(ProcessStatsSampler, CountsLiveThreads) {
   a.join();
   b.join();
   EXPECT_EQ(during, before + 2);
-  EXPECT_EQ(current_thread_count(), before);
+  // join() returns when the thread's exit clears its tid, which can be just before the kernel drops it
+  // from /proc/self/task: wait a little for the count, but a thread that really lives on still fails.
+  std::uint32_t after = current_thread_count();
+  for (int i = 0; i < 100 && after != before; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    after = current_thread_count();
+  }
+  EXPECT_EQ(after, before);
 }
 
 TEST(ProcessStatsSampler, CountsVoluntaryContextSwitchesOfSleeps) {
