@@ -53,6 +53,8 @@ std::vector<Eigen::Vector3d> thinned_scan(const Room& room, const Rigid3d& T, st
 // pose scores about 0.09 m (nearest-voxel lookups, oblique rays) and a scan of another scene about
 // 0.25 m, so the default 0.05 m would reject true matches here.
 constexpr double kThreshold = 0.13;
+// Verification threshold (RMS of the interpolated TSDF at the final pose): a few cm for a true match.
+constexpr double kVerifiedRms = 0.06;
 
 Rigid3d displaced(const Rigid3d& T, const Eigen::Vector3d& offset, double yaw_rad) {
   return Rigid3d(T.translation() + offset,
@@ -157,6 +159,47 @@ TEST_F(RoomSubmap3d, RejectsAScanOfADifferentScene) {
   EXPECT_LT(best->score, std::numeric_limits<double>::infinity());
 }
 
+// A loose coarse threshold lets a scan of another scene through; the verification at the final pose
+// (interpolated TSDF) rejects it and keeps the true match.
+TEST_F(RoomSubmap3d, VerificationRejectsWhatALooseCoarseThresholdLetsThrough) {
+  BranchAndBoundMatcher3dOptions options;
+  options.max_mean_abs_tsdf_m = 10.0 * kThreshold;
+  options.min_overlap_fraction = 0.0;
+  options.linear_search_window_xy_m = 1.0;
+  options.linear_search_window_z_m = 0.3;
+  options.angular_search_window_deg = 10.0;
+  options.refinement.huber_scale_m = 0.1;
+  const BranchAndBoundMatcher3d loose(*map_, options);
+  options.max_verified_rms_m = kVerifiedRms;
+  options.min_verified_fraction = 0.5;
+  const BranchAndBoundMatcher3d verifying(*map_, options);
+
+  Room corridor;
+  corridor.interior = {{-6.0, -1.2, 0.0}, {6.0, 1.2, 2.4}};
+  corridor.obstacles = {{{-3.0, -1.2, 0.0}, {-2.6, -0.6, 2.4}}, {{2.0, 0.7, 0.0}, {3.5, 1.2, 0.9}}};
+  const Rigid3d seed = Rigid3d::from_translation_rpy({0.0, 0.0, 1.0}, 0.0, 0.0, 0.0);
+  const auto other_scene = thinned_scan(corridor, seed, 3000);
+  const auto wrong_loose = loose.match(other_scene, seed);
+  ASSERT_TRUE(wrong_loose.ok());
+  EXPECT_TRUE(wrong_loose->accepted) << "score " << wrong_loose->score;  // the premise of this test
+  EXPECT_FALSE(wrong_loose->verified);
+  const auto wrong = verifying.match(other_scene, seed);
+  ASSERT_TRUE(wrong.ok());
+  EXPECT_TRUE(wrong->verified);
+  EXPECT_FALSE(wrong->accepted) << "verified RMS " << wrong->verified_rms_m << " fraction " << wrong->verified_fraction;
+  EXPECT_GT(wrong->verified_rms_m, kVerifiedRms);
+
+  const Rigid3d truth = Rigid3d::from_translation_rpy({0.6, -0.4, 1.1}, 1.5 * kDeg, -1.0 * kDeg, 0.7);
+  const auto points = thinned_scan(room_, truth, 3000);
+  const auto right = verifying.match(points, displaced(truth, {0.43, -0.36, 0.12}, 5.3 * kDeg));
+  ASSERT_TRUE(right.ok());
+  EXPECT_TRUE(right->verified);
+  EXPECT_TRUE(right->accepted) << "verified RMS " << right->verified_rms_m << " fraction " << right->verified_fraction;
+  EXPECT_LT(right->verified_rms_m, 0.7 * kVerifiedRms);
+  EXPECT_GT(right->verified_fraction, 0.8);
+  EXPECT_LT((right->T_submap_sensor.translation() - truth.translation()).norm(), 0.05);
+}
+
 TEST_F(RoomSubmap3d, ExplicitWindowBoundsTheSearchAndCoarseLevelsWork) {
   const Rigid3d truth = Rigid3d::from_translation_rpy({-1.0, 0.5, 1.0}, 0.0, 0.0, 0.3);
   const auto points = thinned_scan(room_, truth, 2000);
@@ -223,6 +266,8 @@ TEST_F(RoomSubmap3d, RejectsBadOptionsAndEmptyMaps) {
   EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.map_level = -1; })), std::invalid_argument);
   EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.max_mean_abs_tsdf_m = 0.0; })), std::invalid_argument);
   EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.min_overlap_fraction = 1.5; })), std::invalid_argument);
+  EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.max_verified_rms_m = -0.1; })), std::invalid_argument);
+  EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.min_verified_fraction = 1.1; })), std::invalid_argument);
   EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.linear_search_window_z_m = -0.1; })),
                std::invalid_argument);
   EXPECT_THROW(BranchAndBoundMatcher3d(*map_, bad([](auto& o) { o.angular_step_deg = -1.0; })), std::invalid_argument);

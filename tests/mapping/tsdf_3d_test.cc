@@ -249,5 +249,39 @@ TEST(MultiResolutionTsdf3d, KeepsTheSameRelativeTruncationAndFallsBackToTheCoars
   EXPECT_THROW(MultiResolutionTsdf3d({0.1, 0, 2.0, 3.0}), std::invalid_argument);
 }
 
+// Two walls, one near and one beyond the finest level's range limit: only the coarse level holds the far
+// one, both levels hold the near one, with per-beam origins as a motion-compensated sweep has them.
+TEST(MultiResolutionTsdf3d, FinestLevelTakesOnlyBeamsWithinItsRange) {
+  MultiResolutionTsdf3dOptions options;
+  options.finest_resolution_m = 0.1;
+  options.levels = 2;
+  options.level_scale = 3.0;
+  options.finest_max_range_m = 5.0;
+  MultiResolutionTsdf3d map(options);
+  const PlaneScan near_wall = scan_plane(3.0, -0.2, 0.2, 0.004);
+  const PlaneScan far_wall = scan_plane(8.0, -0.1, 0.1, 0.002);
+  std::vector<Eigen::Vector3d> ends = near_wall.ends;
+  ends.insert(ends.end(), far_wall.ends.begin(), far_wall.ends.end());
+  const std::vector<Eigen::Vector3d> origins(ends.size(), Eigen::Vector3d::Zero());
+  const TsdfInsertionStats stats = map.insert(TsdfRangeInserter3d({}), ends, origins, {});
+  EXPECT_EQ(stats.beams, ends.size());
+  ASSERT_TRUE(map.level(0).interpolate({3.0, 0.0, 0.0}).has_value());
+  ASSERT_TRUE(map.level(1).interpolate({3.0, 0.0, 0.0}).has_value());
+  EXPECT_FALSE(map.level(0).interpolate({8.0, 0.0, 0.0}).has_value());
+  const auto far = map.level(1).interpolate({8.0, 0.0, 0.0});
+  ASSERT_TRUE(far.has_value());
+  EXPECT_NEAR(far->sdf_m, 0.0, 0.1);
+  // Without the limit the fine level holds the far wall too; the limited map is smaller.
+  options.finest_max_range_m = 0.0;
+  MultiResolutionTsdf3d unlimited(options);
+  unlimited.insert(TsdfRangeInserter3d({}), ends, origins, {});
+  EXPECT_TRUE(unlimited.level(0).interpolate({8.0, 0.0, 0.0}).has_value());
+  EXPECT_LT(map.memory_bytes(), unlimited.memory_bytes());
+  // A copy of the coarse part has no limit left to apply; a negative limit is refused.
+  EXPECT_NO_THROW(map.copy_of_levels(1));
+  options.finest_max_range_m = -1.0;
+  EXPECT_THROW(MultiResolutionTsdf3d{options}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace cairn::mapping

@@ -20,10 +20,12 @@ const BranchAndBoundMatcher3dOptions& validated(const MultiResolutionTsdf3d& map
   if (o.map_level < 0 || o.map_level >= map.level_count() || !(o.linear_search_window_xy_m >= 0.0) ||
       !(o.linear_search_window_z_m >= 0.0) || !(o.angular_search_window_deg >= 0.0) || !(o.angular_step_deg >= 0.0) ||
       o.depth < 1 || o.depth > 12 || !(o.max_mean_abs_tsdf_m > 0.0) || !(o.min_overlap_fraction >= 0.0) ||
-      o.min_overlap_fraction > 1.0) {
+      o.min_overlap_fraction > 1.0 || !(o.max_verified_rms_m >= 0.0) || !(o.min_verified_fraction >= 0.0) ||
+      o.min_verified_fraction > 1.0) {
     throw std::invalid_argument(
         "BranchAndBoundMatcher3d: need 0 <= map_level < level_count, windows >= 0, angular_step_deg >= 0, "
-        "1 <= depth <= 12, max_mean_abs_tsdf_m > 0, 0 <= min_overlap_fraction <= 1");
+        "1 <= depth <= 12, max_mean_abs_tsdf_m > 0, 0 <= min_overlap_fraction <= 1, max_verified_rms_m >= 0, "
+        "0 <= min_verified_fraction <= 1");
   }
   return o;
 }
@@ -242,7 +244,13 @@ Result<BranchAndBoundMatch3d> BranchAndBoundMatcher3d::search(std::span<const Ei
 void BranchAndBoundMatcher3d::finish(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& m,
                                      double step_rad) const {
   m.accepted = m.score <= options_.max_mean_abs_tsdf_m && m.overlap_fraction >= options_.min_overlap_fraction;
-  if (!m.accepted || !options_.refine) return;
+  if (!m.accepted) return;
+  if (options_.refine) refine(points, m, step_rad);
+  if (options_.max_verified_rms_m > 0.0) verify(points, m);
+}
+
+void BranchAndBoundMatcher3d::refine(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& m,
+                                     double step_rad) const {
   const Result<TsdfScanMatch3d> refined = refiner_.match(map_, points, m.T_submap_sensor_discrete);
   if (!refined.ok()) return;
   const Rigid3d delta = m.T_submap_sensor_discrete.inverse() * refined->T_map_sensor;
@@ -254,6 +262,21 @@ void BranchAndBoundMatcher3d::finish(std::span<const Eigen::Vector3d> points, Br
   }
   m.T_submap_sensor = refined->T_map_sensor;
   m.refined = true;
+}
+
+void BranchAndBoundMatcher3d::verify(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& m) const {
+  double sum_squared = 0.0;
+  std::size_t valid = 0;
+  for (const Eigen::Vector3d& p : points) {
+    const auto sample = map_.interpolate(m.T_submap_sensor * p);
+    if (!sample) continue;
+    sum_squared += sample->sample.sdf_m * sample->sample.sdf_m;
+    ++valid;
+  }
+  m.verified = true;
+  m.verified_fraction = static_cast<double>(valid) / static_cast<double>(points.size());
+  m.verified_rms_m = valid > 0 ? std::sqrt(sum_squared / static_cast<double>(valid)) : std::numeric_limits<double>::infinity();
+  m.accepted = m.verified_rms_m <= options_.max_verified_rms_m && m.verified_fraction >= options_.min_verified_fraction;
 }
 
 }  // namespace cairn::mapping

@@ -8,11 +8,12 @@ namespace cairn::mapping {
 
 MultiResolutionTsdf3d::MultiResolutionTsdf3d(const MultiResolutionTsdf3dOptions& options) {
   if (options.levels < 1 || !(options.finest_resolution_m > 0.0) || !(options.relative_truncation > 0.0) ||
-      (options.levels > 1 && !(options.level_scale > 1.0))) {
+      (options.levels > 1 && !(options.level_scale > 1.0)) || !(options.finest_max_range_m >= 0.0)) {
     throw std::invalid_argument(
-        "MultiResolutionTsdf3d: need levels >= 1, finest_resolution_m > 0, relative_truncation > 0 and "
-        "level_scale > 1 when levels > 1");
+        "MultiResolutionTsdf3d: need levels >= 1, finest_resolution_m > 0, relative_truncation > 0, "
+        "level_scale > 1 when levels > 1 and finest_max_range_m >= 0");
   }
+  if (options.levels > 1) finest_max_range_m_ = options.finest_max_range_m;
   double resolution = options.finest_resolution_m;
   levels_.reserve(static_cast<std::size_t>(options.levels));
   for (int i = 0; i < options.levels; ++i) {
@@ -25,13 +26,39 @@ TsdfInsertionStats MultiResolutionTsdf3d::insert(const TsdfRangeInserter3d& inse
                                                  std::span<const Eigen::Vector3d> origins,
                                                  std::span<const Eigen::Vector3d> normals) {
   TsdfInsertionStats total;
-  for (TsdfGrid3d& grid : levels_) {
-    const TsdfInsertionStats s = inserter.insert(ends, origins, normals, grid);
+  for (std::size_t i = 0; i < levels_.size(); ++i) {
+    TsdfGrid3d& grid = levels_[i];
+    const TsdfInsertionStats s = i == 0 && finest_max_range_m_ > 0.0
+                                     ? insert_near_beams(inserter, ends, origins, normals, grid)
+                                     : inserter.insert(ends, origins, normals, grid);
     total.beams = s.beams;
     total.euclidean_beams = s.euclidean_beams;
     total.voxel_updates += s.voxel_updates;
   }
   return total;
+}
+
+TsdfInsertionStats MultiResolutionTsdf3d::insert_near_beams(const TsdfRangeInserter3d& inserter,
+                                                            std::span<const Eigen::Vector3d> ends,
+                                                            std::span<const Eigen::Vector3d> origins,
+                                                            std::span<const Eigen::Vector3d> normals, TsdfGrid3d& grid) {
+  // Same span-size rules as the inserter; a mismatch is left for it to report.
+  if ((origins.size() != 1 && origins.size() != ends.size()) || (!normals.empty() && normals.size() != ends.size())) {
+    return inserter.insert(ends, origins, normals, grid);
+  }
+  const double max_squared = finest_max_range_m_ * finest_max_range_m_;
+  near_ends_.clear();
+  near_origins_.clear();
+  near_normals_.clear();
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    const Eigen::Vector3d& origin = origins.size() == 1 ? origins[0] : origins[i];
+    if (!((ends[i] - origin).squaredNorm() <= max_squared)) continue;  // also drops non-finite ends
+    near_ends_.push_back(ends[i]);
+    if (origins.size() != 1) near_origins_.push_back(origin);
+    if (!normals.empty()) near_normals_.push_back(normals[i]);
+  }
+  if (origins.size() == 1) near_origins_.push_back(origins[0]);
+  return inserter.insert(near_ends_, near_origins_, near_normals_, grid);
 }
 
 std::optional<MultiResolutionSample3d> MultiResolutionTsdf3d::interpolate(const Eigen::Vector3d& p) const {

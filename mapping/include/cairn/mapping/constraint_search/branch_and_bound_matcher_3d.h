@@ -19,6 +19,11 @@
 // continuous TsdfScanMatcher3d on the whole multi-resolution map, and the refined pose is reported
 // unless refinement failed or moved further than one truncation distance (of the searched level) or
 // two angular steps (then the discrete pose is kept).
+// Optional verification (max_verified_rms_m > 0): the nearest-voxel score on a coarse level cannot tell
+// a right revisit with little overlap from a wrong pose that grazes many surfaces, so an accepted match
+// is re-scored at its final pose with the interpolated TSDF (the finest valid level of the whole map):
+// the RMS of the signed distance over the points where the map is valid, and the share of such points.
+// It stays accepted only if that RMS <= max_verified_rms_m and the share >= min_verified_fraction.
 //
 // Frames: the submap's TSDF is in frame "submap"; T_submap_sensor places the sensor in it.
 // The matcher keeps a reference to the map: the map must outlive it and must not be written to while
@@ -50,6 +55,8 @@ struct BranchAndBoundMatcher3dOptions {
   bool prune_with_acceptance_threshold = true;  // prune nodes whose bound exceeds max_mean_abs_tsdf_m
                                                 // (faster; when no leaf is below it, score is +inf)
   bool refine = true;                       // refine an accepted match with TsdfScanMatcher3d
+  double max_verified_rms_m = 0.0;          // verification of an accepted match; 0 = off
+  double min_verified_fraction = 0.0;       // verification: share of points where the map is valid
   TsdfScanMatcher3dOptions refinement;      // options of that refinement
 };
 
@@ -60,6 +67,9 @@ struct BranchAndBoundMatch3d {
   double overlap_fraction = 0.0;     // share of points on known voxels at the best leaf
   bool accepted = false;             // score and overlap pass the thresholds
   bool refined = false;              // T_submap_sensor comes from the continuous refinement
+  bool verified = false;             // verification ran (it may have rejected the match)
+  double verified_rms_m = 0.0;       // RMS interpolated TSDF at T_submap_sensor over the valid points
+  double verified_fraction = 0.0;    // share of points where the map is valid at T_submap_sensor
   double angular_step_rad = 0.0;     // yaw step that was searched
   std::size_t nodes_visited = 0;     // tree nodes whose bound or score was evaluated (leaves included)
   std::size_t leaves_evaluated = 0;  // height-0 scores evaluated
@@ -70,7 +80,7 @@ class BranchAndBoundMatcher3d {
   // Precomputes the pyramid from map.level(options.map_level). Keeps a reference to `map` (it must
   // outlive the matcher and not be written to). Throws std::invalid_argument for bad options
   // (map_level outside the map's levels, negative windows, non-positive threshold, depth outside [1, 12],
-  // fraction outside [0, 1], negative step) or a level without known voxels.
+  // fractions outside [0, 1], negative step or verification RMS) or a level without known voxels.
   BranchAndBoundMatcher3d(const MultiResolutionTsdf3d& map, const BranchAndBoundMatcher3dOptions& options);
 
   // Window of the options around the estimate. Error if no finite point is given.
@@ -93,6 +103,8 @@ class BranchAndBoundMatcher3d {
   Result<BranchAndBoundMatch3d> search(std::span<const Eigen::Vector3d> points, const Window& window,
                                        bool exhaustive) const;
   void finish(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& match, double step_rad) const;
+  void refine(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& match, double step_rad) const;
+  void verify(std::span<const Eigen::Vector3d> points, BranchAndBoundMatch3d& match) const;
 
   const MultiResolutionTsdf3d& map_;
   BranchAndBoundMatcher3dOptions options_;
