@@ -48,6 +48,19 @@ loop_closure:
   max_mean_abs_tsdf_m: 0.12
   min_overlap_fraction: 0.3
   max_refined_mean_abs_tsdf_m: 0.08
+  # Windows grown with the seed's uncertainty: +-(1 m + 0.1 * L), +-(10 deg + 1 deg * L) for L metres
+  # of shortest path between the two submaps through consecutive submaps and existing closures,
+  # capped at the windows above (mapping/.../slam2d/loop_search_window_2d.h). The seed comes from the
+  # graph, so its error is the drift along that path; 10 % and 1 deg/m are far above this local
+  # SLAM's drift: on freiburg-079 with the full +-4 m window the accepted closures' correction from
+  # the seed was 2 cm median, 0.3 m at the 90th percentile, and a separate cluster of 66 at 2-3.6 m
+  # (aliases between parallel corridors, found to pull the map apart). 2 %..10 % gave the same
+  # freiburg-079 result; 10 % is the loosest tried and the one that left intel and aces (as is and
+  # degraded) at their old figures (measured 2026-12-24, docs/BENCHMARKS.md).
+  min_linear_search_window_m: 1.0
+  min_angular_search_window_deg: 10.0
+  window_growth_per_m: 0.1
+  angular_window_growth_deg_per_m: 1.0
   threads: 2
   deterministic: true
   # Search budget (Freiburg 079 ran 161k searches and 268 solves without it): per finished submap

@@ -6,12 +6,14 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <numbers>
 #include <vector>
 
 #include "cairn/mapping/evaluation/odometry_degradation.h"
+#include "cairn/mapping/slam2d/loop_search_window_2d.h"
 #include "cairn/mapping/slam2d/slam_2d.h"
 #include "cairn/mapping/slam2d/slam_2d_options.h"
 #include "cairn/mapping/slam2d/slam_2d_state_file.h"
@@ -237,6 +239,83 @@ TEST(Slam2d, ConnectedPairsAreSearchedWithTheNarrowWindow) {
   EXPECT_LT(short_lookback.stats.connected_search_jobs, narrow.stats.connected_search_jobs);
   EXPECT_GT(narrow.stats.local_matching_time_s, 0.0);
   EXPECT_GT(narrow.stats.local_insertion_time_s, 0.0);
+}
+
+TEST(Slam2d, SearchWindowsGrowWithThePathBetweenThePair) {
+  Slam2dOptions options = test_options(true);
+  // Every local correction rejected: the scans keep their (degraded) odometry poses, so the seeds of
+  // the revisits are off by the odometry's drift.
+  options.local.max_correction_m = 1e-9;
+  const LoopRun full = run_loop(options);
+  ASSERT_GT(full.stats.loop_closures, 0U);
+  // Windows of next to nothing whatever the path: the seeds' errors are not covered, fewer closures.
+  options.loop_closure.min_linear_search_window_m = 0.0;
+  options.loop_closure.min_angular_search_window_deg = 0.0;
+  options.loop_closure.window_growth_per_m = 1e-6;
+  options.loop_closure.angular_window_growth_deg_per_m = 1e-6;
+  const LoopRun tiny = run_loop(options);
+  EXPECT_LT(tiny.stats.loop_closures, full.stats.loop_closures);
+  // Growth that covers this odometry's drift over the loop (~14 m): the same closures as the full window.
+  options.loop_closure.min_linear_search_window_m = 0.5;
+  options.loop_closure.min_angular_search_window_deg = 5.0;
+  options.loop_closure.window_growth_per_m = 0.1;
+  options.loop_closure.angular_window_growth_deg_per_m = 1.0;
+  const LoopRun grown = run_loop(options);
+  EXPECT_EQ(grown.stats.loop_closures, full.stats.loop_closures);
+}
+
+TEST(SubmapPathLengths, FollowsTheChainAndShortcutsThroughClosures) {
+  // Five submaps along a line 1 m apart, then back towards the start: 0 1 2 3 4 at x = 0 1 2 3 4.
+  const std::vector<Eigen::Vector2d> origins = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}};
+  const std::vector<double> chain = submap_path_lengths(origins, {}, 0);
+  ASSERT_EQ(chain.size(), 5U);
+  EXPECT_DOUBLE_EQ(chain[0], 0.0);
+  EXPECT_DOUBLE_EQ(chain[4], 4.0);
+  EXPECT_DOUBLE_EQ(submap_path_lengths(origins, {}, 2)[0], 2.0);
+  // A closure between 4 and 1: from 0, submap 4 is 1 m away (0 -> 1 -> 4), 3 is 2 m (via 4).
+  const std::vector<double> closed = submap_path_lengths(origins, {{4, 1}}, 0);
+  EXPECT_DOUBLE_EQ(closed[4], 1.0);
+  EXPECT_DOUBLE_EQ(closed[3], 2.0);
+  EXPECT_DOUBLE_EQ(closed[2], 2.0);
+  EXPECT_THROW(submap_path_lengths(origins, {}, 5), std::out_of_range);
+  EXPECT_THROW(submap_path_lengths(origins, {{0, 9}}, 0), std::out_of_range);
+}
+
+TEST(LoopSearchWindow2d, GrowsFromTheMinimumAndIsCappedAtTheFullWindow) {
+  LoopClosure2dOptions o;
+  o.linear_search_window_m = 4.0;
+  o.angular_search_window_deg = 30.0;
+  LoopSearchWindow2d w = loop_search_window(o, 100.0);  // growth off: the full window
+  EXPECT_EQ(w.linear_m, 4.0);
+  EXPECT_EQ(w.angular_deg, 30.0);
+  o.min_linear_search_window_m = 1.0;
+  o.min_angular_search_window_deg = 10.0;
+  o.window_growth_per_m = 0.1;
+  o.angular_window_growth_deg_per_m = 1.0;
+  w = loop_search_window(o, 0.0);
+  EXPECT_DOUBLE_EQ(w.linear_m, 1.0);
+  EXPECT_DOUBLE_EQ(w.angular_deg, 10.0);
+  w = loop_search_window(o, 10.0);
+  EXPECT_DOUBLE_EQ(w.linear_m, 2.0);
+  EXPECT_DOUBLE_EQ(w.angular_deg, 20.0);
+  w = loop_search_window(o, 1000.0);
+  EXPECT_DOUBLE_EQ(w.linear_m, 4.0);
+  EXPECT_DOUBLE_EQ(w.angular_deg, 30.0);
+}
+
+TEST(Slam2dOptions, ReadsTheWindowGrowthKeys) {
+  ConfigMap ok = ConfigMap::load_string(
+      "loop_closure: {min_linear_search_window_m: 0.8, min_angular_search_window_deg: 8.0, window_growth_per_m: 0.05, "
+      "angular_window_growth_deg_per_m: 0.5}\n",
+      "t.yaml");
+  const Slam2dOptions o = read_slam2d_options(ok);
+  EXPECT_EQ(o.loop_closure.min_linear_search_window_m, 0.8);
+  EXPECT_EQ(o.loop_closure.min_angular_search_window_deg, 8.0);
+  EXPECT_EQ(o.loop_closure.window_growth_per_m, 0.05);
+  EXPECT_EQ(o.loop_closure.angular_window_growth_deg_per_m, 0.5);
+  EXPECT_EQ(Slam2dOptions{}.loop_closure.window_growth_per_m, 0.0);  // off unless configured
+  ConfigMap negative = ConfigMap::load_string("loop_closure: {window_growth_per_m: -0.1}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(negative), ConfigError);
 }
 
 TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {

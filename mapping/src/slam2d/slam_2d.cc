@@ -18,6 +18,7 @@
 #include "cairn/mapping/constraint_search/constraint_search_pool.h"
 #include "cairn/mapping/pose_graph/background_pose_graph_optimizer_2d.h"
 #include "cairn/mapping/pose_graph/pose_graph_2d.h"
+#include "cairn/mapping/slam2d/loop_search_window_2d.h"
 
 namespace cairn::mapping {
 namespace {
@@ -306,6 +307,28 @@ struct Slam2d::Impl {
     nodes_at_last_optimization = node_scans.size();
   }
 
+  // Path length from `from` to every submap through the graph (loop_search_window_2d.h): the
+  // submaps' origins, and a pair for every loop closure between a submap and a scan node's submaps.
+  std::vector<double> graph_path_lengths(std::size_t from) const {
+    std::vector<Eigen::Vector2d> origins;
+    std::map<std::size_t, std::size_t> submap_of_node;
+    std::map<std::size_t, std::vector<std::size_t>> submaps_of_scan_node;
+    for (std::size_t s = 0; s < submap_records.size(); ++s) {
+      origins.push_back(local.submaps()[s]->T_local_submap().translation());
+      submap_of_node[submap_records[s].graph_node] = s;
+      for (const std::size_t k : submap_records[s].node_scans) submaps_of_scan_node[node_scans[k].graph_node].push_back(s);
+    }
+    std::vector<std::pair<std::size_t, std::size_t>> closed;
+    for (const PoseGraphConstraint2d& c : graph.constraints()) {
+      if (c.kind != PoseGraphConstraintKind2d::kLoopClosure) continue;
+      const auto a = submap_of_node.find(c.from_node);
+      const auto b = submaps_of_scan_node.find(c.to_node);
+      if (a == submap_of_node.end() || b == submaps_of_scan_node.end()) continue;
+      for (const std::size_t t : b->second) closed.emplace_back(a->second, t);
+    }
+    return submap_path_lengths(origins, closed, from);
+  }
+
   // Jobs: a subset of the finished submap's scans against the nearest other finished submaps whose
   // current estimated pose lies within the search radius of a chosen scan.
   void schedule_searches(std::size_t submap) {
@@ -348,10 +371,17 @@ struct Slam2d::Impl {
                        [](const TargetJob& a, const TargetJob& b) { return a.distance_m < b.distance_m; });
       jobs.resize(lc.max_candidate_submaps);
     }
+    const bool by_path = lc.window_growth_per_m > 0.0 || lc.angular_window_growth_deg_per_m > 0.0;
+    const std::vector<double> path_m = by_path ? graph_path_lengths(submap) : std::vector<double>{};
     for (TargetJob& job : jobs) {
       const Submap2d* target_submap = local.submaps()[job.target].get();
       double linear_m = lc.linear_search_window_m;
       double angular_deg = lc.angular_search_window_deg;
+      if (by_path) {
+        const LoopSearchWindow2d window = loop_search_window(lc, path_m[job.target]);
+        linear_m = window.linear_m;
+        angular_deg = window.angular_deg;
+      }
       if (job.connected) {
         if (lc.connected_linear_search_window_m > 0.0) linear_m = std::min(linear_m, lc.connected_linear_search_window_m);
         if (lc.connected_angular_search_window_deg > 0.0) {

@@ -99,6 +99,13 @@ Slam2dOptions read_slam2d_options(ConfigMap& root) {
     c.min_overlap_fraction = m->optional<double>("min_overlap_fraction", c.min_overlap_fraction, {0.0, 1.0});
     c.max_refined_mean_abs_tsdf_m =
         m->optional<double>("max_refined_mean_abs_tsdf_m", c.max_refined_mean_abs_tsdf_m, {0.0, 10.0, true});
+    c.min_linear_search_window_m =
+        m->optional<double>("min_linear_search_window_m", c.min_linear_search_window_m, {0.0, 100.0});
+    c.min_angular_search_window_deg =
+        m->optional<double>("min_angular_search_window_deg", c.min_angular_search_window_deg, {0.0, 180.0});
+    c.window_growth_per_m = m->optional<double>("window_growth_per_m", c.window_growth_per_m, {0.0, 100.0});
+    c.angular_window_growth_deg_per_m =
+        m->optional<double>("angular_window_growth_deg_per_m", c.angular_window_growth_deg_per_m, {0.0, 180.0});
     c.threads = m->optional<std::uint32_t>("threads", static_cast<std::uint32_t>(c.threads), {1, 256});
     c.deterministic = m->optional<bool>("deterministic", c.deterministic);
   }

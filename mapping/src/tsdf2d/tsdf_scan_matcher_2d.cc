@@ -1,6 +1,7 @@
 #include "cairn/mapping/tsdf2d/tsdf_scan_matcher_2d.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -9,15 +10,32 @@
 namespace cairn::mapping {
 namespace {
 
+// cos and sin of the last heading asked for: every residual of one problem reads the same pose, so
+// one evaluation of all of them needs them once, not once per point. Shared by the residuals of one
+// match() call, which Ceres evaluates on one thread (num_threads = 1 below).
+struct HeadingTrig {
+  double theta = std::numeric_limits<double>::quiet_NaN();
+  double c = 1.0;
+  double s = 0.0;
+  void at(double t) {
+    if (t == theta) return;
+    theta = t;
+    c = std::cos(t);
+    s = std::sin(t);
+  }
+};
+
 // Residual Phi_I(R(theta) p + t) for one point; parameters (x, y, theta).
 class TsdfPointResidual final : public ceres::SizedCostFunction<1, 3> {
  public:
-  TsdfPointResidual(const TsdfGrid2d& grid, const Eigen::Vector2d& point) : grid_(grid), point_(point) {}
+  TsdfPointResidual(const TsdfGrid2d& grid, const Eigen::Vector2d& point, HeadingTrig& trig)
+      : grid_(grid), point_(point), trig_(trig) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const double* pose = parameters[0];
-    const double c = std::cos(pose[2]);
-    const double s = std::sin(pose[2]);
+    trig_.at(pose[2]);
+    const double c = trig_.c;
+    const double s = trig_.s;
     const Eigen::Vector2d q(c * point_.x() - s * point_.y() + pose[0], s * point_.x() + c * point_.y() + pose[1]);
     const auto sample = grid_.interpolate(q);
     if (!sample) {
@@ -38,6 +56,7 @@ class TsdfPointResidual final : public ceres::SizedCostFunction<1, 3> {
  private:
   const TsdfGrid2d& grid_;
   Eigen::Vector2d point_;
+  HeadingTrig& trig_;
 };
 
 std::size_t count_valid(const TsdfGrid2d& grid, std::span<const Eigen::Vector2d> points, const Rigid2d& T) {
@@ -75,7 +94,8 @@ Result<TsdfScanMatch2d> TsdfScanMatcher2d::match(const TsdfGrid2d& grid, std::sp
   ceres::HuberLoss huber(options_.huber_scale_m > 0.0 ? options_.huber_scale_m : 1.0);
   ceres::LossFunction* loss = options_.huber_scale_m > 0.0 ? &huber : nullptr;
   ceres::Problem problem(problem_options);
-  for (const Eigen::Vector2d& p : points) problem.AddResidualBlock(new TsdfPointResidual(grid, p), loss, pose);
+  HeadingTrig trig;
+  for (const Eigen::Vector2d& p : points) problem.AddResidualBlock(new TsdfPointResidual(grid, p, trig), loss, pose);
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
   solver_options.max_num_iterations = options_.max_iterations;

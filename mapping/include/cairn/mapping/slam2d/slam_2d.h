@@ -5,7 +5,8 @@
 // constraint between consecutive scan nodes. When a submap finishes, constraint-search jobs match a
 // subset of its scans (every scan_stride-th) against other finished submaps within a search radius of
 // their current estimated pose, at most max_candidate_submaps of them, nearest first (branch and
-// bound on the coarse grid, refined by the continuous registration on the fine grid; the matchers
+// bound on the coarse grid, in a window that may grow with the path length between the pair, see
+// loop_search_window_2d.h, refined by the continuous registration on the fine grid; the matchers
 // are cached per target submap); accepted matches become loop-closure constraints, and the graph is
 // optimised, warm-started from the current estimate, once optimize_every_n_nodes scan nodes have
 // been added since the last solve. Optimised poses are fed back as the correction

@@ -51,6 +51,17 @@ struct LoopClosure2dOptions {
   double max_mean_abs_tsdf_m = 0.05;      // acceptance threshold, eq. 5.18 per point
   double min_overlap_fraction = 0.4;
   double max_refined_mean_abs_tsdf_m = 0.04;  // after the continuous refinement on the fine grid
+  // Windows that grow with the seed's uncertainty (0 growth = off): a pair is searched with
+  // half-widths min_*_search_window + growth * L, capped at the full (linear/angular_search_window)
+  // ones, where L is the shortest path length from the finished submap to the target through
+  // consecutive submaps (distance travelled) and submaps already joined by loop closures (length 0).
+  // Branch and bound takes the best score in its window however far from the seed, so a window much
+  // wider than the seed's error trades a correct match for an alias (parallel corridors a few metres
+  // apart) even when the trajectory between the two places is short or already closed.
+  double min_linear_search_window_m = 1.0;
+  double min_angular_search_window_deg = 10.0;
+  double window_growth_per_m = 0.0;              // metres of window per metre of path
+  double angular_window_growth_deg_per_m = 0.0;  // degrees of window per metre of path
   double huber_scale = 1.0;               // Huber loss on loop-closure residuals (whitened units)
   int optimizer_iterations = 30;
   std::size_t threads = 1;                // constraint-search workers
