@@ -55,10 +55,20 @@ sources:
 realtime:
   enabled: false                   # the simulator runs without CAP_SYS_NICE
 
+# The submaps' 0.1 m level takes beams up to 20 m (the 0.3 m level takes all): on the 900 m loops
+# course this cut peak RSS from 1.63 to 1.38 GB and ATE from 1.62 to 0.54 m (docs/BENCHMARKS.md).
+# Indoor courses see few beams beyond it.
+odometry:
+  submap_fine_max_range_m: 20
+
 # Loop closure (cairn map --loop-closure; off in cairnd so the demo replay stays odometry only). The
-# search runs on the submaps' 0.3 m level (truncation 0.9 m), where a correct revisit of the simulated
-# building scores 0.28-0.31 with ~90 % of the points on known voxels.
+# search runs on the submaps' 0.3 m level (truncation 0.9 m): a correct revisit scores 0.15-0.45 with
+# 60-100 % of the points on observed voxels, a partial one up to ~0.7, so the coarse threshold is loose
+# and each accepted match is verified at its final pose (interpolated TSDF): refined matches mostly show
+# an RMS of 0.05-0.18 m, matches whose refinement slid off (kept at the discrete pose) 0.19-0.45 m.
 loop_closure:
   enabled: false
   search_level: 1
-  max_mean_abs_tsdf_m: 0.35
+  max_mean_abs_tsdf_m: 0.8
+  max_verified_rms_m: 0.2
+  min_verified_fraction: 0.3

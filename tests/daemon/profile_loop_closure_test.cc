@@ -50,6 +50,10 @@ TEST(ProfileLoopClosure, KeysAreReadAndBecomeGlobalSlamOptions) {
   search_window_z_m: 0.75
   search_window_yaw_deg: 35
   max_mean_abs_tsdf_m: 0.08
+  min_overlap_fraction: 0.45
+  max_verified_rms_m: 0.12
+  min_verified_fraction: 0.6
+  huber_scale: 12
   optimize_every_n_sweeps: 7
 )"));
   const LoopClosureOptions& l = p.loop_closure;
@@ -62,6 +66,10 @@ TEST(ProfileLoopClosure, KeysAreReadAndBecomeGlobalSlamOptions) {
   EXPECT_DOUBLE_EQ(o.matcher.linear_search_window_z_m, 0.75);
   EXPECT_DOUBLE_EQ(o.matcher.angular_search_window_deg, 35.0);
   EXPECT_DOUBLE_EQ(o.matcher.max_mean_abs_tsdf_m, 0.08);
+  EXPECT_DOUBLE_EQ(o.matcher.min_overlap_fraction, 0.45);
+  EXPECT_DOUBLE_EQ(o.matcher.max_verified_rms_m, 0.12);
+  EXPECT_DOUBLE_EQ(o.matcher.min_verified_fraction, 0.6);
+  EXPECT_DOUBLE_EQ(o.pose_graph.huber_scale, 12.0);
   EXPECT_EQ(o.optimize_every_n_sweeps, 7U);
   EXPECT_NO_THROW(mapping::GlobalSlam3d{o});
 }
@@ -74,6 +82,8 @@ TEST(ProfileLoopClosure, UnknownKeysAndOutOfRangeValuesNameTheLine) {
   EXPECT_NE(threads.find("search_threads"), std::string::npos) << threads;
   const std::string window = error_of(write_profile("window", "loop_closure:\n  search_window_xy_m: 0\n"));
   EXPECT_NE(window.find("search_window_xy_m"), std::string::npos) << window;
+  const std::string fraction = error_of(write_profile("fraction", "loop_closure:\n  min_verified_fraction: 1.5\n"));
+  EXPECT_NE(fraction.find("min_verified_fraction"), std::string::npos) << fraction;
 }
 
 }  // namespace

@@ -598,6 +598,8 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.odometry_translation_weight =
         map->optional<double>("odometry_translation_weight", o.odometry_translation_weight, {0.0, 1e6});
     o.odometry_rotation_weight = map->optional<double>("odometry_rotation_weight", o.odometry_rotation_weight, {0.0, 1e6});
+    o.submap_fine_max_range_m = map->optional<double>("submap_fine_max_range_m", o.submap_fine_max_range_m, {0.0, 1e4});
+    o.submap_insertions = map->optional<std::int32_t>("submap_insertions", o.submap_insertions, {2, 100000});
     o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});
   }
 
@@ -612,6 +614,10 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     l.search_window_z_m = map->optional<double>("search_window_z_m", l.search_window_z_m, {0.0, 1e3, true});
     l.search_window_yaw_deg = map->optional<double>("search_window_yaw_deg", l.search_window_yaw_deg, {0.0, 180.0});
     l.max_mean_abs_tsdf_m = map->optional<double>("max_mean_abs_tsdf_m", l.max_mean_abs_tsdf_m, {0.0, 10.0, true});
+    l.min_overlap_fraction = map->optional<double>("min_overlap_fraction", l.min_overlap_fraction, {0.0, 1.0});
+    l.max_verified_rms_m = map->optional<double>("max_verified_rms_m", l.max_verified_rms_m, {0.0, 10.0});
+    l.min_verified_fraction = map->optional<double>("min_verified_fraction", l.min_verified_fraction, {0.0, 1.0});
+    l.huber_scale = map->optional<double>("huber_scale", l.huber_scale, {0.0, 1e6});
     l.optimize_every_n_sweeps = map->optional<std::int32_t>("optimize_every_n_sweeps", l.optimize_every_n_sweeps, {1, 100000});
   }
 

@@ -27,6 +27,8 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   o.lio.control_points_per_sweep = profile.odometry.control_points_per_sweep;
   o.lio.odometry_translation_weight = profile.odometry.odometry_translation_weight;
   o.lio.odometry_rotation_weight = profile.odometry.odometry_rotation_weight;
+  o.lio.submaps.map.finest_max_range_m = profile.odometry.submap_fine_max_range_m;
+  o.lio.submaps.insertions_per_submap = static_cast<std::size_t>(profile.odometry.submap_insertions);
   o.wio.tracks.T_base_imu = imu.T_base_sensor;
   o.base_frame = profile.base_frame;
   return o;
@@ -41,6 +43,10 @@ mapping::GlobalSlam3dOptions global_slam_3d_options(const LoopClosureOptions& l)
   o.matcher.linear_search_window_z_m = l.search_window_z_m;
   o.matcher.angular_search_window_deg = l.search_window_yaw_deg;
   o.matcher.max_mean_abs_tsdf_m = l.max_mean_abs_tsdf_m;
+  o.matcher.min_overlap_fraction = l.min_overlap_fraction;
+  o.matcher.max_verified_rms_m = l.max_verified_rms_m;
+  o.matcher.min_verified_fraction = l.min_verified_fraction;
+  o.pose_graph.huber_scale = l.huber_scale;
   o.optimize_every_n_sweeps = static_cast<std::size_t>(l.optimize_every_n_sweeps);
   return o;
 }

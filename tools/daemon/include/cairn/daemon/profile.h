@@ -184,6 +184,8 @@ struct OdometryOptions {
   int control_points_per_sweep = 2;         // free control points per sweep; 1..16
   double odometry_translation_weight = 20;  // 1/m, relative-pose term of eq. 5.12
   double odometry_rotation_weight = 50;     // 1/rad
+  double submap_fine_max_range_m = 0.0;     // the submaps' finest level takes beams up to this long; 0 = all
+  int submap_insertions = 40;               // sweeps inserted into a submap before it finishes; 2..100000
   double path_period_s = 1.0;               // rt/path at most this often; 0: off
 };
 
@@ -199,6 +201,10 @@ struct LoopClosureOptions {
   double search_window_z_m = 0.5;
   double search_window_yaw_deg = 20.0;
   double max_mean_abs_tsdf_m = 0.05;        // acceptance threshold (eq. 5.18, per point)
+  double min_overlap_fraction = 0.3;        // acceptance: share of points on observed voxels
+  double max_verified_rms_m = 0.0;          // verification at the refined pose (RMS interpolated TSDF); 0 = off
+  double min_verified_fraction = 0.0;       // verification: share of points where the map is valid
+  double huber_scale = 5.0;                 // pose graph: Huber scale on loop closures, in whitened units
   int optimize_every_n_sweeps = 20;         // background optimisation cadence; 1..100000
 };
 
