@@ -3,9 +3,18 @@
 // (cairn/daemon/recording_mapper_3d.h), the trajectory as TUM and optionally the merged map (PLY).
 // The `map` subcommand dispatches MCAP inputs here; add_map_3d_options() registers the flags this mode
 // reads on a CLI11 (sub)command.
+// State (global_slam_3d_state_file.h): the GlobalSlam3d back-end is made here (GlobalSlam3d::load with
+// load_state) and handed to the recording mapper; save_state writes its state after the run
+// (GlobalSlam3d::save; loop closure on). load_state alone continues the map: the recording's sweeps
+// stamped at or before the state's last one are not given to the back-end again (the odometry still
+// runs over them), and the trajectory is the loaded sweeps' optimised poses followed by the new ones.
+// load_state + localize localises the recording in a saved map (the trajectory is then this
+// recording's poses in the map's frame, initial_pose placing its start; default: where the mapped
+// recording started).
 
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -21,12 +30,16 @@ struct Map3dArguments {
   bool sweep_poses_only = false;         // trajectory: one pose per sweep end (default: IMU rate)
   bool loop_closure = false;             // loop closure and pose graph even if the profile has it off
   bool quiet = false;
+  std::optional<std::filesystem::path> save_state;  // GlobalSlam3d state after the run
+  std::optional<std::filesystem::path> load_state;  // start from this saved state
+  bool localize = false;                 // with load_state: localise in the loaded map
+  std::vector<double> initial_pose;      // localisation: x_m y_m yaw_deg or x_m y_m z_m yaw_deg of the start in the map
 };
 
 // Registers --discrete, --duration-s, --sweep-poses, --loop-closure (the positional/required options stay with the caller).
 void add_map_3d_options(CLI::App& command, Map3dArguments& arguments);
 
-// Exit code: 0 success, 1 mapping or output failure, 2 bad profile / unsupported input.
+// Exit code: 0 success, 1 mapping, state or output failure, 2 bad profile / unsupported input or flags.
 int run_map_3d(const Map3dArguments& a);
 
 }  // namespace cairn::cli

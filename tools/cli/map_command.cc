@@ -3,7 +3,9 @@
 // recordings go to the 3D mode (map_3d.h). --save-state writes the whole SLAM state after the run
 // (slam_2d_state_file.h); --load-state continues mapping from a saved state with the log's scans
 // stamped after the last loaded one (the trajectory then holds the loaded scans first), or with --localize tracks the log in the loaded map without
-// changing it (the trajectory holds the localised poses of this log's scans only).
+// changing it (the trajectory holds the localised poses of this log's scans only). For MCAP input the same
+// flags save the 3D back-end's state, continue a saved 3D map with a recording's later sweeps and
+// localise a recording in a saved 3D map (map_3d.h).
 #include <sys/resource.h>
 
 #include <chrono>
@@ -45,7 +47,7 @@ struct MapArguments {
   std::filesystem::path save_state;   // write the SLAM state here after the run
   std::filesystem::path load_state;   // start from this saved state
   bool localize = false;              // with load_state: localisation against the frozen map
-  std::vector<double> initial_pose;   // localisation: x_m y_m theta_deg of the first scan in the map
+  std::vector<double> initial_pose;   // localisation: x_m y_m theta_deg of the first scan in the map (3D: also x y z yaw)
   std::optional<std::size_t> max_scans;  // only the first N scans of the log
   Map3dArguments three_d;             // flags of the MCAP (3D) mode
 };
@@ -84,7 +86,15 @@ int run_map(const MapArguments& a) {
     three_d.trajectory = a.trajectory;
     if (!a.map_dir.empty()) three_d.map_dir = a.map_dir;
     three_d.quiet = a.quiet;
+    if (!a.save_state.empty()) three_d.save_state = a.save_state;
+    if (!a.load_state.empty()) three_d.load_state = a.load_state;
+    three_d.localize = a.localize;
+    three_d.initial_pose = a.initial_pose;
     return run_map_3d(three_d);
+  }
+  if (!a.initial_pose.empty() && a.initial_pose.size() != 3) {
+    fmt::print(stderr, "cairn map: --initial-pose of a 2D log takes X_M Y_M THETA_DEG\n");
+    return 2;
   }
   const daemon::RobotProfile profile = daemon::load_robot_profile(a.profile);
   const daemon::SourceOptions* laser = nullptr;
@@ -275,18 +285,21 @@ void add_map_command(CLI::App& app, Action& run) {
   cmd->add_flag("--no-loop-closure", a->no_loop_closure, "Local SLAM only (odometry + scan-to-submap matching)");
   cmd->add_flag("--quiet", a->quiet, "No progress lines");
   cmd->add_option("--save-state", a->save_state,
-                  "2D: write the whole SLAM state (trajectory, submaps, pose graph) to this file after the run");
+                  "Write the whole SLAM state (trajectory, submaps, pose graph) to this file after the run (3D: "
+                  "implies --loop-closure)");
   auto* load = cmd->add_option("--load-state", a->load_state,
-                               "2D: start from a state saved with --save-state; continues mapping with the scans stamped after the "
-                               "last saved one, unless --localize")
+                               "Start from a state saved with --save-state; continues mapping with the scans (3D: sweeps) stamped "
+                               "after the last saved one, unless --localize")
                    ->check(CLI::ExistingFile);
   auto* localize = cmd->add_flag("--localize", a->localize,
-                "2D: localise the log in the loaded map (frozen: no submaps added); trajectory = localised poses")
+                "Localise the log / recording in the loaded map (frozen: no submaps added); trajectory = localised "
+                "poses in the map's frame")
       ->needs(load);
   cmd->add_option("--initial-pose", a->initial_pose,
-                  "2D --localize: guess of the first scan's pose in the map, X_M Y_M THETA_DEG (default: global "
-                  "search over every loaded submap)")
-      ->expected(3)
+                  "--localize: guess of the start's pose in the map; 2D: X_M Y_M THETA_DEG of the first scan (default: "
+                  "global search over every loaded submap); 3D: X_M Y_M YAW_DEG or X_M Y_M Z_M YAW_DEG of the "
+                  "recording's odometry frame (default: where the mapped recording started)")
+      ->expected(3, 4)
       ->needs(localize);
   cmd->add_option("--max-scans", a->max_scans, "2D: process only the first N scans of the log")
       ->check(CLI::PositiveNumber);

@@ -10,6 +10,7 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 #include <unordered_map>
 #include <utility>
@@ -73,6 +74,41 @@ std::vector<Eigen::Vector3d> matching_cloud(std::span<const Eigen::Vector3f> poi
   return out;
 }
 
+bool finite(const Rigid3d& T) { return T.translation().allFinite() && T.rotation().coeffs().allFinite(); }
+
+// Index consistency of a state built by hand (a loaded file is checked while it is read).
+void check_state(const GlobalSlam3dState& s, const GlobalSlam3dOptions& o) {
+  const auto bad = [](const std::string& what) { throw std::invalid_argument("GlobalSlam3d::from_state: " + what); };
+  const std::size_t n = s.nodes.size();
+  for (const GlobalSlam3dState::Sweep& sweep : s.sweeps) {
+    if (sweep.graph_node >= n || s.nodes[sweep.graph_node].kind != PoseGraphNodeKind3d::kScan) bad("sweep without its scan node");
+    for (const std::size_t m : sweep.submaps) {
+      if (m >= s.submaps.size()) bad("sweep inserted into a submap that does not exist");
+    }
+  }
+  bool stored = false;
+  for (const GlobalSlam3dState::Submap& m : s.submaps) {
+    if (m.graph_node >= n || s.nodes[m.graph_node].kind != PoseGraphNodeKind3d::kSubmap) bad("submap without its submap node");
+    for (const std::size_t sweep : m.sweeps) {
+      if (sweep >= s.sweeps.size()) bad("submap holding a sweep that does not exist");
+    }
+    if (m.map_state == SubmapMapState3d::kStored) {
+      stored = true;
+      if (m.levels.size() != s.levels.size() || s.levels.empty()) bad("stored submap whose levels differ from the geometry");
+    }
+  }
+  if (stored && s.map_level != o.matcher.map_level) {
+    bad("the submaps were stored from level " + std::to_string(s.map_level) + ", the options search level " +
+        std::to_string(o.matcher.map_level));
+  }
+  for (const PoseGraphConstraint3d& c : s.constraints) {
+    if (c.from_node >= n || c.to_node >= n) bad("constraint to a node that does not exist");
+  }
+  for (const auto& [sweep, submap] : s.searched) {
+    if (sweep >= s.sweeps.size() || submap >= s.submaps.size()) bad("searched pair out of range");
+  }
+}
+
 const GlobalSlam3dOptions& validated(const GlobalSlam3dOptions& o) {
   if (!(o.local_translation_weight > 0.0) || !(o.local_rotation_weight > 0.0) ||
       !(o.loop_closure_translation_weight > 0.0) || !(o.loop_closure_rotation_weight > 0.0)) {
@@ -84,10 +120,12 @@ const GlobalSlam3dOptions& validated(const GlobalSlam3dOptions& o) {
   }
   if (o.optimize_every_n_sweeps == 0) throw std::invalid_argument("GlobalSlam3d: optimize_every_n_sweeps must be >= 1");
   if (o.max_points_per_search == 0) throw std::invalid_argument("GlobalSlam3d: max_points_per_search must be >= 1");
+  if (!(o.relocalization_window_xy_m >= 0.0) || !(o.relocalization_window_deg >= 0.0)) {
+    throw std::invalid_argument("GlobalSlam3d: relocalisation windows must be >= 0");
+  }
+  if (!finite(o.initial_T_world_local)) throw std::invalid_argument("GlobalSlam3d: initial_T_world_local is not finite");
   return o;
 }
-
-bool finite(const Rigid3d& T) { return T.translation().allFinite() && T.rotation().coeffs().allFinite(); }
 
 }  // namespace
 
@@ -110,6 +148,7 @@ struct GlobalSlam3d::Impl {
     std::size_t graph_node = 0;
     std::vector<std::size_t> submaps;  // inserted into
     std::shared_ptr<const std::vector<Eigen::Vector3d>> matching_points;  // null when empty
+    bool matched = false;  // an accepted match of this sweep was added
   };
   struct SubmapRecord {
     std::shared_ptr<const Submap3d> submap;  // until it finishes
@@ -117,16 +156,148 @@ struct GlobalSlam3d::Impl {
     std::size_t graph_node = 0;
     std::vector<std::size_t> sweeps;  // inserted into it
     std::shared_ptr<MatcherSlot> matcher;  // set when finished
+    bool saved_active = false;  // loaded as an active submap without a map: the producer may pass it again
   };
+  // A search's outcome; rejected ones only feed the relocalisation streak.
   struct Found {
     std::size_t sweep = 0;
     std::size_t submap = 0;
     Rigid3d T_submap_base;
+    bool accepted = false;
   };
 
   explicit Impl(const GlobalSlam3dOptions& o) : options(validated(o)), graph(o.pose_graph) {
     pool = std::make_unique<ConstraintSearchPool>(o.search_pool);
     if (!o.lockstep) background = std::make_unique<BackgroundPoseGraphOptimizer3d>();
+  }
+
+  bool localizing() const { return options.mode == GlobalSlam3dMode::kLocalization; }
+
+  void restore(const GlobalSlam3dState& s) {
+    check_state(s, options);
+    const bool frozen = localizing();
+    for (std::size_t i = 0; i < s.nodes.size(); ++i) {
+      graph.add_node(s.nodes[i].kind, s.nodes[i].pose);
+      graph.set_fixed(i, frozen || s.nodes[i].fixed);
+    }
+    // Frozen: constraints between fixed nodes change no solve; they are kept aside for export_state().
+    if (frozen) {
+      frozen_constraints = s.constraints;
+    } else {
+      for (const PoseGraphConstraint3d& c : s.constraints) graph.add_constraint(c);
+    }
+    for (const GlobalSlam3dState::Submap& m : s.submaps) {
+      SubmapRecord record;
+      record.T_local_submap = m.T_local_submap;
+      record.graph_node = m.graph_node;
+      record.sweeps = m.sweeps;
+      if (m.map_state == SubmapMapState3d::kActive) {
+        record.saved_active = !frozen;
+      } else {
+        record.matcher = std::make_shared<MatcherSlot>();
+        if (m.map_state == SubmapMapState3d::kStored) {
+          record.matcher->map = std::make_shared<const MultiResolutionTsdf3d>(tsdf_from_levels_3d(s.levels, m.levels));
+        } else {
+          record.matcher->unusable = true;
+        }
+      }
+      submaps.push_back(std::move(record));
+    }
+    for (const GlobalSlam3dState::Sweep& in : s.sweeps) {
+      SweepRecord sweep;
+      sweep.time = in.time;
+      sweep.T_local_base = in.T_local_base;
+      sweep.graph_node = in.graph_node;
+      sweep.submaps = in.submaps;
+      if (!in.matching_points.empty()) {
+        std::vector<Eigen::Vector3d> points;
+        points.reserve(in.matching_points.size());
+        for (const Eigen::Vector3f& p : in.matching_points) points.push_back(p.cast<double>());
+        sweep.matching_points = std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(points));
+      }
+      sweeps.push_back(std::move(sweep));
+    }
+    searched.insert(s.searched.begin(), s.searched.end());
+    loaded_sweeps = s.sweeps.size();
+    finished_submaps = s.finished_submaps;
+    if (frozen) {
+      first_own_sweep = sweeps.size();
+      T_world_local = options.initial_T_world_local;
+      return;  // the session's counters start at zero
+    }
+    T_world_local = s.T_world_local;
+    sweeps_since_solve = s.sweeps_since_solve;
+    pending_closures = s.pending_closures;
+    loop_closures = s.loop_closures;
+    dropped_searches = s.dropped_searches;
+    optimizations = s.optimizations;
+    failed_optimizations = s.failed_optimizations;
+    searches = s.searches;
+    rejected = s.rejected;
+    failed_searches = s.failed_searches;
+  }
+
+  GlobalSlam3dState export_state() const {
+    GlobalSlam3dState s;
+    s.map_level = options.matcher.map_level;
+    for (const SubmapRecord& m : submaps) {
+      if (m.matcher && m.matcher->map) {
+        for (int i = 0; i < m.matcher->map->level_count(); ++i) {
+          const TsdfGrid3d& level = m.matcher->map->level(i);
+          s.levels.push_back({level.resolution_m(), level.truncation_distance_m()});
+        }
+        break;
+      }
+    }
+    for (const SweepRecord& in : sweeps) {
+      GlobalSlam3dState::Sweep sweep;
+      sweep.time = in.time;
+      sweep.T_local_base = in.T_local_base;
+      sweep.graph_node = in.graph_node;
+      sweep.submaps = in.submaps;
+      if (in.matching_points) {
+        // The cloud comes from float input (matching_cloud), so float storage is exact.
+        sweep.matching_points.reserve(in.matching_points->size());
+        for (const Eigen::Vector3d& p : *in.matching_points) sweep.matching_points.push_back(p.cast<float>());
+      }
+      s.sweeps.push_back(std::move(sweep));
+    }
+    for (const SubmapRecord& in : submaps) {
+      GlobalSlam3dState::Submap m;
+      m.T_local_submap = in.T_local_submap;
+      m.graph_node = in.graph_node;
+      m.sweeps = in.sweeps;
+      if (in.matcher) {
+        const std::lock_guard<std::mutex> lock(in.matcher->mutex);
+        const bool fits = in.matcher->map && in.matcher->map->level_count() == static_cast<int>(s.levels.size());
+        if (in.matcher->unusable || !fits) {
+          m.map_state = SubmapMapState3d::kUnusable;
+        } else {
+          m.map_state = SubmapMapState3d::kStored;
+          for (int i = 0; i < in.matcher->map->level_count(); ++i) {
+            m.levels.push_back(export_tsdf_blocks_3d(in.matcher->map->level(i)));
+          }
+        }
+      }
+      s.submaps.push_back(std::move(m));
+    }
+    for (std::size_t i = 0; i < graph.node_count(); ++i) s.nodes.push_back({graph.kind(i), graph.pose(i), graph.is_fixed(i)});
+    s.constraints = frozen_constraints;
+    s.constraints.insert(s.constraints.end(), graph.constraints().begin(), graph.constraints().end());
+    s.searched.assign(searched.begin(), searched.end());
+    s.T_world_local = T_world_local;
+    s.sweeps_since_solve = sweeps_since_solve;
+    s.pending_closures = pending_closures;
+    s.loop_closures = loop_closures;
+    s.finished_submaps = finished_submaps;
+    s.dropped_searches = dropped_searches;
+    s.optimizations = optimizations;
+    s.failed_optimizations = failed_optimizations + (background ? background->failed_count() : 0);
+    const std::lock_guard<std::mutex> lock(results_mutex);
+    s.searches = searches;
+    s.rejected = rejected;
+    s.failed_searches = failed_searches;
+    return s;
   }
 
   ~Impl() {
@@ -146,7 +317,7 @@ struct GlobalSlam3d::Impl {
     sweep.time = time;
     sweep.T_local_base = T_local_base;
     for (const std::shared_ptr<const Submap3d>& submap : inserted_into) {
-      if (!submap) continue;
+      if (!submap || localizing()) continue;  // localisation adds no submap nodes
       const std::size_t s = submap_index(submap);
       if (std::find(sweep.submaps.begin(), sweep.submaps.end(), s) == sweep.submaps.end()) sweep.submaps.push_back(s);
     }
@@ -162,7 +333,7 @@ struct GlobalSlam3d::Impl {
       graph.add_constraint(c);
       record.sweeps.push_back(index);
     }
-    if (!sweeps.empty()) {
+    if (sweeps.size() > first_own_sweep) {  // localisation: the loaded sweeps are another local frame
       const SweepRecord& previous = sweeps.back();
       PoseGraphConstraint3d c;
       c.from_node = previous.graph_node;
@@ -191,7 +362,9 @@ struct GlobalSlam3d::Impl {
       ++finished_submaps;
       search_finished_submap(s);
     }
-    if (options.search_every_nth_sweep > 0 && index % options.search_every_nth_sweep == 0) search_sweep(index);
+    if (options.search_every_nth_sweep > 0 && (index - first_own_sweep) % options.search_every_nth_sweep == 0) {
+      search_sweep(index);
+    }
 
     if (++sweeps_since_solve >= options.optimize_every_n_sweeps) solve_point();
     return index;
@@ -200,6 +373,19 @@ struct GlobalSlam3d::Impl {
   std::size_t submap_index(const std::shared_ptr<const Submap3d>& submap) {
     const auto [it, inserted] = submap_by_pointer.try_emplace(submap.get(), submaps.size());
     if (inserted) {
+      // A saved active submap coming back (the producer continues it): the same origin, bit for bit.
+      const Rigid3d& origin = submap->T_local_submap();
+      for (std::size_t s = 0; s < submaps.size(); ++s) {
+        SubmapRecord& saved = submaps[s];
+        if (!saved.saved_active || saved.T_local_submap.translation() != origin.translation() ||
+            saved.T_local_submap.rotation().coeffs() != origin.rotation().coeffs()) {
+          continue;
+        }
+        saved.saved_active = false;
+        saved.submap = submap;
+        it->second = s;
+        return s;
+      }
       SubmapRecord record;
       record.submap = submap;
       record.T_local_submap = submap->T_local_submap();
@@ -224,7 +410,7 @@ struct GlobalSlam3d::Impl {
 
   // Finished submaps the sweep may be matched against: not its own or their neighbours, origin within
   // the search distance of the sweep's estimate, nearest first.
-  std::vector<std::size_t> candidate_targets(std::size_t sweep_index) const {
+  std::vector<std::size_t> candidate_targets(std::size_t sweep_index, double extra_distance_m) const {
     const SweepRecord& sweep = sweeps[sweep_index];
     const Eigen::Vector3d position = graph.pose(sweep.graph_node).translation();
     const std::size_t separation = std::max<std::size_t>(1, options.min_submap_separation);
@@ -236,7 +422,7 @@ struct GlobalSlam3d::Impl {
       });
       if (too_close) continue;
       const double d = (graph.pose(submaps[t].graph_node).translation() - position).norm();
-      if (d <= options.max_constraint_distance_m) by_distance.emplace_back(d, t);
+      if (d <= options.max_constraint_distance_m + extra_distance_m) by_distance.emplace_back(d, t);
     }
     std::sort(by_distance.begin(), by_distance.end());
     if (by_distance.size() > options.max_candidate_submaps) by_distance.resize(options.max_candidate_submaps);
@@ -247,7 +433,15 @@ struct GlobalSlam3d::Impl {
 
   void search_sweep(std::size_t sweep_index) {
     if (!sweeps[sweep_index].matching_points) return;
-    for (const std::size_t target : candidate_targets(sweep_index)) submit_search(sweep_index, target);
+    const bool own = sweep_index >= first_own_sweep;
+    const bool wide = localizing() && own && options.relocalization_after_rejections > 0 &&
+                      searches_without_match >= options.relocalization_after_rejections;
+    const std::vector<std::size_t> targets = candidate_targets(sweep_index, wide ? options.relocalization_window_xy_m : 0.0);
+    if (localizing() && own && !targets.empty()) {
+      ++localization_searched_sweeps;
+      if (wide) ++relocalizations;
+    }
+    for (const std::size_t target : targets) submit_search(sweep_index, target, wide);
   }
 
   // A subset of the finished submap's sweeps, evenly spread (centres of equal shares).
@@ -257,13 +451,13 @@ struct GlobalSlam3d::Impl {
     for (std::size_t k = 0; k < n; ++k) search_sweep(members[(2 * k + 1) * members.size() / (2 * n)]);
   }
 
-  void submit_search(std::size_t sweep_index, std::size_t target) {
+  void submit_search(std::size_t sweep_index, std::size_t target, bool wide = false) {
     if (!searched.emplace(sweep_index, target).second) return;
     const SweepRecord& sweep = sweeps[sweep_index];
     const Rigid3d seed = graph.pose(submaps[target].graph_node).inverse() * graph.pose(sweep.graph_node);
     const bool submitted = pool->submit(
-        [this, sweep_index, target, seed, points = sweep.matching_points, slot = submaps[target].matcher] {
-          search(sweep_index, target, seed, *points, slot);
+        [this, sweep_index, target, seed, wide, points = sweep.matching_points, slot = submaps[target].matcher] {
+          search(sweep_index, target, seed, *points, slot, wide);
         });
     if (!submitted) {
       ++dropped_searches;
@@ -320,7 +514,7 @@ struct GlobalSlam3d::Impl {
   }
 
   void search(std::size_t sweep_index, std::size_t target, const Rigid3d& seed,
-              const std::vector<Eigen::Vector3d>& points, const std::shared_ptr<MatcherSlot>& slot) {
+              const std::vector<Eigen::Vector3d>& points, const std::shared_ptr<MatcherSlot>& slot, bool wide) {
     if (stopping) return;
     const double start_s = thread_cpu_seconds();
     const std::shared_ptr<const BranchAndBoundMatcher3d> matcher = matcher_for(slot);
@@ -328,12 +522,15 @@ struct GlobalSlam3d::Impl {
     bool failed = !matcher;
     bool accepted = false;
     if (matcher) {
-      const Result<BranchAndBoundMatch3d> match = matcher->match(points, seed);
+      const Result<BranchAndBoundMatch3d> match =
+          wide ? matcher->match(points, seed, options.relocalization_window_xy_m, options.matcher.linear_search_window_z_m,
+                                options.relocalization_window_deg)
+               : matcher->match(points, seed);
       if (!match) {
         failed = true;
-      } else if (match->accepted) {
-        accepted = true;
-        found_here = Found{sweep_index, target, match->T_submap_sensor};
+      } else {
+        accepted = match->accepted;
+        found_here = Found{sweep_index, target, match->T_submap_sensor, accepted};
       }
     }
     const double elapsed_s = thread_cpu_seconds() - start_s;
@@ -344,11 +541,8 @@ struct GlobalSlam3d::Impl {
       return;
     }
     ++searches;
-    if (accepted) {
-      found.push_back(*found_here);
-    } else {
-      ++rejected;
-    }
+    if (!accepted) ++rejected;
+    found.push_back(*found_here);
   }
 
   // Adds the matches found so far as loop closures, in (sweep, submap) order; returns how many.
@@ -360,17 +554,24 @@ struct GlobalSlam3d::Impl {
     }
     std::sort(taken.begin(), taken.end(),
               [](const Found& a, const Found& b) { return std::tie(a.sweep, a.submap) < std::tie(b.sweep, b.submap); });
+    std::size_t added = 0;
     for (const Found& f : taken) {
+      searches_without_match = f.accepted ? 0 : searches_without_match + 1;
+      if (!f.accepted) continue;
+      ++added;
+      SweepRecord& sweep = sweeps[f.sweep];
+      if (!sweep.matched && f.sweep >= first_own_sweep && localizing()) ++localization_matched_sweeps;
+      sweep.matched = true;
       PoseGraphConstraint3d c;
       c.from_node = submaps[f.submap].graph_node;
-      c.to_node = sweeps[f.sweep].graph_node;
+      c.to_node = sweep.graph_node;
       c.T_from_to = f.T_submap_base;
       c.information = information(options.loop_closure_translation_weight, options.loop_closure_rotation_weight);
       c.kind = PoseGraphConstraintKind3d::kLoopClosure;
       graph.add_constraint(c);
     }
-    loop_closures += taken.size();
-    return taken.size();
+    loop_closures += added;
+    return added;
   }
 
   // Synchronous solve, warm-started from the current poses.
@@ -383,7 +584,9 @@ struct GlobalSlam3d::Impl {
       ++failed_optimizations;
     }
     pending_closures = 0;
-    if (!sweeps.empty()) T_world_local = graph.pose(sweeps.back().graph_node) * sweeps.back().T_local_base.inverse();
+    if (sweeps.size() > first_own_sweep) {
+      T_world_local = graph.pose(sweeps.back().graph_node) * sweeps.back().T_local_base.inverse();
+    }
   }
 
   void take_background_result() {
@@ -396,8 +599,9 @@ struct GlobalSlam3d::Impl {
     const std::size_t solved = std::min(poses->size(), graph.node_count());
     for (std::size_t i = 0; i < solved; ++i) graph.set_pose(i, (*poses)[i]);
     // The correction of the newest solved sweep node re-seeds everything added after the snapshot.
-    const auto newest = std::find_if(sweeps.rbegin(), sweeps.rend(), [&](const SweepRecord& s) { return s.graph_node < solved; });
-    if (newest == sweeps.rend()) return;
+    const auto own_end = sweeps.rend() - static_cast<std::ptrdiff_t>(first_own_sweep);
+    const auto newest = std::find_if(sweeps.rbegin(), own_end, [&](const SweepRecord& s) { return s.graph_node < solved; });
+    if (newest == own_end) return;
     T_world_local = graph.pose(newest->graph_node) * newest->T_local_base.inverse();
     for (const SweepRecord& s : sweeps) {
       if (s.graph_node >= solved) graph.set_pose(s.graph_node, T_world_local * s.T_local_base);
@@ -414,15 +618,15 @@ struct GlobalSlam3d::Impl {
       take_background_result();
     }
     pending_closures += collect_found();
-    if (loop_closures > 0) optimize_now();
+    if (loop_closures > 0) optimize_now();  // localisation: this session's closures only
     sweeps_since_solve = 0;
     return trajectory();
   }
 
   std::vector<Rigid3d> trajectory() const {
     std::vector<Rigid3d> out;
-    out.reserve(sweeps.size());
-    for (const SweepRecord& s : sweeps) out.push_back(graph.pose(s.graph_node));
+    out.reserve(sweeps.size() - first_own_sweep);
+    for (std::size_t i = first_own_sweep; i < sweeps.size(); ++i) out.push_back(graph.pose(sweeps[i].graph_node));
     return out;
   }
 
@@ -434,6 +638,13 @@ struct GlobalSlam3d::Impl {
   std::map<const Submap3d*, std::size_t> submap_by_pointer;  // active submaps only (erased when they finish and are released)
   std::set<std::pair<std::size_t, std::size_t>> searched;    // (sweep, submap) submitted
   Rigid3d T_world_local;
+  std::size_t first_own_sweep = 0;  // localisation: the loaded sweeps come first and are not this session's
+  std::size_t loaded_sweeps = 0;
+  std::vector<PoseGraphConstraint3d> frozen_constraints;  // localisation: the loaded ones, not in the solves
+  std::size_t searches_without_match = 0;  // outcomes taken in order by collect_found()
+  std::size_t localization_searched_sweeps = 0;
+  std::size_t localization_matched_sweeps = 0;
+  std::size_t relocalizations = 0;
   std::size_t sweeps_since_solve = 0;
   std::size_t pending_closures = 0;  // added since the last solve request
   std::size_t loop_closures = 0;
@@ -459,6 +670,29 @@ struct GlobalSlam3d::Impl {
 GlobalSlam3d::GlobalSlam3d(const GlobalSlam3dOptions& options) : impl_(std::make_unique<Impl>(options)) {}
 GlobalSlam3d::~GlobalSlam3d() = default;
 
+std::unique_ptr<GlobalSlam3d> GlobalSlam3d::from_state(GlobalSlam3dState state, const GlobalSlam3dOptions& options) {
+  auto slam = std::make_unique<GlobalSlam3d>(options);
+  slam->impl_->restore(state);
+  return slam;
+}
+
+Result<std::unique_ptr<GlobalSlam3d>> GlobalSlam3d::load(const std::filesystem::path& path,
+                                                         const GlobalSlam3dOptions& options) {
+  Result<GlobalSlam3dState> state = load_global_slam_3d_state(path);
+  if (!state) return state.error();
+  try {
+    return from_state(std::move(*state), options);
+  } catch (const std::invalid_argument& e) {
+    return Error{path.string() + ": " + e.what()};
+  }
+}
+
+GlobalSlam3dState GlobalSlam3d::export_state() const { return impl_->export_state(); }
+
+Result<void> GlobalSlam3d::save(const std::filesystem::path& path) const {
+  return save_global_slam_3d_state(path, export_state());
+}
+
 std::size_t GlobalSlam3d::add_sweep(Time time, const Rigid3d& T_local_base, std::span<const Eigen::Vector3f> points_in_base,
                                     std::span<const std::shared_ptr<const Submap3d>> inserted_into) {
   return impl_->add_sweep(time, T_local_base, points_in_base, inserted_into);
@@ -470,8 +704,7 @@ std::vector<Rigid3d> GlobalSlam3d::trajectory() const { return impl_->trajectory
 
 std::vector<Time> GlobalSlam3d::trajectory_stamps() const {
   std::vector<Time> out;
-  out.reserve(impl_->sweeps.size());
-  for (const Impl::SweepRecord& s : impl_->sweeps) out.push_back(s.time);
+  for (std::size_t i = impl_->first_own_sweep; i < impl_->sweeps.size(); ++i) out.push_back(impl_->sweeps[i].time);
   return out;
 }
 
@@ -490,6 +723,11 @@ GlobalSlam3dStatistics GlobalSlam3d::statistics() const {
   s.optimizations = m.optimizations;
   s.failed_optimizations = m.failed_optimizations + (m.background ? m.background->failed_count() : 0);
   s.optimization_s = m.optimization_s;
+  s.loaded_sweeps = m.loaded_sweeps;
+  if (m.localizing()) s.localization_sweeps = m.sweeps.size() - m.first_own_sweep;
+  s.localization_searched_sweeps = m.localization_searched_sweeps;
+  s.localization_matched_sweeps = m.localization_matched_sweeps;
+  s.relocalizations = m.relocalizations;
   const std::lock_guard<std::mutex> lock(m.results_mutex);
   s.searches = m.searches;
   s.rejected = m.rejected;

@@ -31,3 +31,9 @@ add_dependencies(index_pulse_mapping_test cairnd)
 cairn_add_gtest(loop_closure_3d_test SOURCES loop_closure_3d_test.cc LIBS cairn_daemon LABELS integration)
 target_compile_definitions(loop_closure_3d_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
 add_dependencies(loop_closure_3d_test cairn-sim)
+
+# Saved 3D map (GlobalSlam3d state) on a simulated recording: the recording localised in its own saved
+# map from an offset start, and a map continued from a saved first part close to an uninterrupted run.
+cairn_add_gtest(localization_3d_test SOURCES localization_3d_test.cc LIBS cairn_daemon LABELS integration)
+target_compile_definitions(localization_3d_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+add_dependencies(localization_3d_test cairn-sim)

@@ -6,6 +6,7 @@
 #include <exception>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -82,10 +83,17 @@ class Mapper final : public drivers::XbusFrameSink {
         tracks_(track_config(tracks)),
         sensor_origin_(lidar_origin_in_base(lidar)) {
     points_.reserve(drivers::VelodynePacketDecoder::kMaxPointsPerPacket);
-    if (options.loop_closure) {
+    if (options.back_end != nullptr) {
+      slam_ = options.back_end;
+    } else if (options.loop_closure) {
       mapping::GlobalSlam3dOptions slam = *options.loop_closure;
       slam.lockstep = true;  // offline: the same recording always gives the same map
-      slam_ = std::make_unique<mapping::GlobalSlam3d>(slam);
+      own_slam_ = std::make_unique<mapping::GlobalSlam3d>(slam);
+      slam_ = own_slam_.get();
+    }
+    if (slam_ != nullptr) {
+      loaded_stamps_ = slam_->trajectory_stamps();
+      if (!loaded_stamps_.empty()) skip_through_ = loaded_stamps_.back();
     }
     if (!options.map_dir.empty()) {
       mapping::VoxelAccumulatorOptions map;
@@ -93,7 +101,7 @@ class Mapper final : public drivers::XbusFrameSink {
       map.max_points = profile.mapping.max_points;
       map.min_range_m = lidar.lidar ? lidar.lidar->min_range_m : 0.3;
       map.max_range_m = lidar.lidar ? lidar.lidar->max_range_m : 120.0;
-      if (options.loop_closure) {
+      if (slam_ != nullptr) {
         mapping::ChunkedPointCloudMapOptions chunks;
         chunks.voxels = map;
         chunked_map_ = std::make_unique<mapping::ChunkedPointCloudMap>(chunks);
@@ -164,13 +172,14 @@ class Mapper final : public drivers::XbusFrameSink {
     if (*sample && odometry_.add_track_encoders(**sample)) ++result_.track_samples;
   }
 
-  void finish() {
+  Result<void> finish() {
     parser_.finish(*this);
     assembler_.flush(angles_, [this](const PointCloud& c, const drivers::ActuatedSweepStats&) {
       odometry_.queue_sweep(c, Rigid3d(), sensor_origin_);
     });
     drain(true);
-    if (slam_) apply_loop_closure();
+    if (slam_ != nullptr) return apply_loop_closure();
+    return {};
   }
 
   Result<void> write_map() {
@@ -234,31 +243,64 @@ class Mapper final : public drivers::XbusFrameSink {
       imu_times_.pop_front();
     }
     if (map_) map_->insert(r.compensated, r.result.T_local_base);
-    if (slam_) {
-      slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+    if (slam_ != nullptr) {
+      const bool loaded = skip_through_ && r.result.time <= *skip_through_;
+      if (loaded) {
+        ++result_.skipped_sweeps;
+      } else {
+        slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+      }
+      given_to_back_end_.push_back(!loaded);
       if (chunked_map_) chunked_map_->insert(sweep, r.compensated, r.result.T_local_base);
     }
   }
 
-  // After the last sweep: the final optimisation, then every output moved into its world frame. An
-  // IMU-rate pose takes the correction of the sweep that ends at or after it.
-  void apply_loop_closure() {
+  // After the last sweep: the final optimisation, then every output moved into its world frame. The
+  // back-end's trajectory is the loaded sweeps (at the start) followed by one pose per sweep given to
+  // it; a recorded sweep is placed by its own pose there, or (skipped) by the loaded one of its stamp.
+  // An IMU-rate pose takes the correction of the sweep that ends at or after it.
+  Result<void> apply_loop_closure() {
     const std::vector<Rigid3d> world = slam_->finish();
+    const std::vector<Time> stamps = slam_->trajectory_stamps();
     result_.loop_closure = slam_->statistics();
-    if (world.size() != result_.sweep_poses.size()) return;  // cannot happen: one GlobalSlam3d sweep per record()
-    std::vector<Rigid3d> correction(world.size());
-    for (std::size_t k = 0; k < world.size(); ++k) {
-      correction[k] = world[k] * result_.sweep_poses[k].T_world_sensor.inverse();
-      result_.sweep_poses[k].T_world_sensor = world[k];
+    const auto given = static_cast<std::size_t>(std::count(given_to_back_end_.begin(), given_to_back_end_.end(), true));
+    if (world.size() != stamps.size() || world.size() != loaded_stamps_.size() + given) {
+      return Error{"the 3D back-end holds " + std::to_string(world.size()) + " poses after finish(), expected " +
+                   std::to_string(loaded_stamps_.size()) + " loaded + " + std::to_string(given) + " new sweeps"};
     }
+    std::vector<std::optional<Rigid3d>> world_of_sweep(result_.sweep_poses.size());
+    std::size_t next_given = loaded_stamps_.size();
+    for (std::size_t k = 0; k < world_of_sweep.size(); ++k) {
+      if (given_to_back_end_[k]) {
+        world_of_sweep[k] = world[next_given++];
+        continue;
+      }
+      const Time t = result_.sweep_poses[k].stamp;
+      const auto loaded = std::find(loaded_stamps_.begin(), loaded_stamps_.end(), t);
+      if (loaded != loaded_stamps_.end()) {
+        world_of_sweep[k] = world[static_cast<std::size_t>(loaded - loaded_stamps_.begin())];
+      }
+    }
+    mapping::Trajectory3d imu_rate;
+    imu_rate.reserve(result_.imu_rate_poses.size());
     for (std::size_t i = 0; i < result_.imu_rate_poses.size(); ++i) {
-      result_.imu_rate_poses[i].T_world_sensor = correction[imu_pose_sweep_[i]] * result_.imu_rate_poses[i].T_world_sensor;
+      const std::size_t k = imu_pose_sweep_[i];
+      if (!world_of_sweep[k]) {
+        ++result_.unplaced_imu_rate_poses;
+        continue;
+      }
+      const Rigid3d correction = *world_of_sweep[k] * result_.sweep_poses[k].T_world_sensor.inverse();
+      imu_rate.push_back({result_.imu_rate_poses[i].stamp, correction * result_.imu_rate_poses[i].T_world_sensor});
     }
+    result_.imu_rate_poses = std::move(imu_rate);
+    result_.sweep_poses.clear();
+    for (std::size_t i = 0; i < world.size(); ++i) result_.sweep_poses.push_back({stamps[i], world[i]});
     if (chunked_map_) {
-      map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(chunked_map_->assemble(
-          [&](std::size_t anchor) -> std::optional<Rigid3d> { return world.at(anchor); }));
+      map_ = std::make_unique<mapping::VoxelPointCloudAccumulator>(
+          chunked_map_->assemble([&](std::size_t anchor) { return world_of_sweep.at(anchor); }));
       chunked_map_.reset();
     }
+    return {};
   }
 
   const RecordingMapper3dOptions& options_;
@@ -282,7 +324,11 @@ class Mapper final : public drivers::XbusFrameSink {
   std::deque<Time> imu_times_;
   std::unique_ptr<mapping::VoxelPointCloudAccumulator> map_;
   std::unique_ptr<mapping::ChunkedPointCloudMap> chunked_map_;  // with loop closure, until finish()
-  std::unique_ptr<mapping::GlobalSlam3d> slam_;
+  std::unique_ptr<mapping::GlobalSlam3d> own_slam_;  // made from options.loop_closure without a back_end
+  mapping::GlobalSlam3d* slam_ = nullptr;             // the back-end in use, if any
+  std::vector<Time> loaded_stamps_;                   // its trajectory_stamps() at the start
+  std::optional<Time> skip_through_;                  // sweeps stamped at or before: not given to it
+  std::vector<bool> given_to_back_end_;               // per recorded sweep
   std::vector<std::size_t> imu_pose_sweep_;  // sweep covering each imu_rate_poses entry
   mapping::OccupancySliceOptions slice_;
   RecordingMapper3dResult result_;
@@ -377,7 +423,7 @@ Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& re
   };
   const McapReadResult read = reader->has_summary() ? reader->read_messages_indexed(visit) : reader->read_messages(visit);
   if (!read.error.empty() && read.messages == 0) return Error{recording.string() + ": " + read.error};
-  mapper->finish();
+  if (Result<void> f = mapper->finish(); !f) return f.error();
   if (Result<void> w = mapper->write_map(); !w) return w.error();
   RecordingMapper3dResult result = std::move(mapper->result());
   if (first) result.recording_duration_s = (last - *first).to_seconds();

@@ -34,27 +34,53 @@
 // solve point add_sweep() waits for all searches, adds their results and solves synchronously, so two
 // runs on the same input give bit-identical poses (with pose_graph.num_threads = 1).
 //
+// State: export_state() (after finish()) gives the whole graph, the sweeps with their matching clouds
+// and the finished submaps' searched levels as plain data (global_slam_3d_state_file.h); save() writes
+// it, from_state() / load() rebuild an object from it. In kMapping a loaded object continues: new
+// sweeps are chained from the last loaded one (same local frame, e.g. the rest of the recording), and
+// an active (unfinished) saved submap is stored without a map; a submap the producer passes later with
+// exactly its T_local_submap is taken as that submap (and searched once it finishes), so a run saved
+// after finish() and continued gives the same result as one that only called finish() there.
+//
+// Localisation (mode kLocalization, from a loaded state): the loaded map is frozen — every loaded node
+// is held fixed and the constraints among them are left out of the solves — and the producer's local
+// frame is a new one, placed in the map by initial_T_world_local until the first solve. New sweeps are
+// scan nodes chained by odometry constraints only (inserted_into is ignored: no submap nodes are
+// added); every search_every_nth_sweep-th of them is matched against the loaded finished submaps
+// within max_constraint_distance_m of its estimate, accepted matches become loop closures to the
+// loaded submap, and solves (background or lockstep, as in mapping) give T_world_local. When the last
+// relocalization_after_rejections searches all failed to match, the next searched sweep uses the
+// relocalisation window (relocalization_window_xy_m / _deg, candidates within max_constraint_distance_m
+// plus that window). Search outcomes are taken in (sweep, submap) order on the calling thread, so
+// lockstep localisation is as reproducible as lockstep mapping. trajectory() and trajectory_stamps()
+// hold this session's sweeps only.
+//
 // Frames: "local" is the odometry frame of the producer, "world" the optimised map frame (node 0, the
-// first sweep or submap seen, is held fixed, so world starts equal to local). Points are in the base
-// frame at the sweep's T_local_base.
+// first sweep or submap seen, is held fixed, so world starts equal to local; in localisation "world" is
+// the loaded map's frame). Points are in the base frame at the sweep's T_local_base.
 // Not thread-safe: one thread calls add_sweep()/finish(); statistics() and T_world_local() from the
 // same thread.
 
 #include <cstddef>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "cairn/core/result.h"
 #include "cairn/core/time.h"
 #include "cairn/core/transform.h"
 #include "cairn/mapping/constraint_search/branch_and_bound_matcher_3d.h"
 #include "cairn/mapping/constraint_search/constraint_search_pool.h"
 #include "cairn/mapping/pose_graph/pose_graph_3d.h"
+#include "cairn/mapping/slam3d/global_slam_3d_state_file.h"
 #include "cairn/mapping/slam3d/submap_3d.h"
 
 namespace cairn::mapping {
+
+enum class GlobalSlam3dMode { kMapping, kLocalization };
 
 struct GlobalSlam3dOptions {
   // Huber from 5 whitened units (0.5 m at the default loop-closure weight): a true closure against a
@@ -76,6 +102,13 @@ struct GlobalSlam3dOptions {
   double matching_voxel_m = 0.2;               // voxel filter edge of the matching cloud; 0 = none
   std::size_t max_cached_matchers = 16;        // pyramids kept (least recently used dropped, rebuilt on demand); 0 = all
   bool lockstep = false;                       // wait for searches and solve synchronously at solve points
+
+  // Localisation against a loaded map (from_state / load; kMapping: ignored).
+  GlobalSlam3dMode mode = GlobalSlam3dMode::kMapping;
+  Rigid3d initial_T_world_local;               // the new local frame in the map until the first solve
+  std::size_t relocalization_after_rejections = 10;  // searches in a row without a match; 0 = never relocalise
+  double relocalization_window_xy_m = 6.0;     // half-widths of the relocalisation search
+  double relocalization_window_deg = 45.0;
 };
 
 struct GlobalSlam3dStatistics {
@@ -93,6 +126,12 @@ struct GlobalSlam3dStatistics {
   std::size_t failed_optimizations = 0;
   double search_cpu_s = 0.0;         // worker time in searches and pyramid builds, summed over the workers
   double optimization_s = 0.0;       // solve time, summed
+  // Loaded state and localisation (zero otherwise).
+  std::size_t loaded_sweeps = 0;     // sweeps of the loaded state (in `sweeps`)
+  std::size_t localization_sweeps = 0;      // localisation: this session's sweeps
+  std::size_t localization_searched_sweeps = 0;  // ... of them matched against the map (searches submitted)
+  std::size_t localization_matched_sweeps = 0;   // ... of them with at least one accepted match
+  std::size_t relocalizations = 0;   // sweeps searched with the relocalisation window
 };
 
 class GlobalSlam3d {
@@ -102,6 +141,20 @@ class GlobalSlam3d {
   // checked against a submap's map: if they do not fit it (e.g. map_level beyond its levels), that
   // submap's searches fail and are counted in failed_searches.
   explicit GlobalSlam3d(const GlobalSlam3dOptions& options);
+
+  // Rebuilds an object from an exported state (see the contract at the top: mapping continues, or
+  // localisation with options.mode = kLocalization). Throws std::invalid_argument if the state is
+  // inconsistent or does not fit the options (stored levels from another matcher.map_level).
+  static std::unique_ptr<GlobalSlam3d> from_state(GlobalSlam3dState state, const GlobalSlam3dOptions& options);
+  // load_global_slam_3d_state + from_state; Error (naming the file) for a bad file or a state that
+  // does not fit the options.
+  static Result<std::unique_ptr<GlobalSlam3d>> load(const std::filesystem::path& path, const GlobalSlam3dOptions& options);
+
+  // The whole state. Call after finish(): searches still running and a background solve in flight are
+  // not in it. In localisation: the loaded map (its nodes fixed) plus this session's sweeps.
+  GlobalSlam3dState export_state() const;
+  // export_state() + save_global_slam_3d_state.
+  Result<void> save(const std::filesystem::path& path) const;
   ~GlobalSlam3d();
   GlobalSlam3d(const GlobalSlam3d&) = delete;
   GlobalSlam3d& operator=(const GlobalSlam3d&) = delete;
@@ -120,13 +173,13 @@ class GlobalSlam3d {
 
   // World (map) from local (odometry) frame; identity until the first optimisation result is applied.
   Rigid3d T_world_local() const;
-  // Current global estimate of every sweep so far, in input order.
+  // Current global estimate of every sweep so far, in input order (localisation: this session's only).
   std::vector<Rigid3d> trajectory() const;
   std::vector<Time> trajectory_stamps() const;
 
   // Waits for all searches and a running solve, adds every found constraint and runs one last
-  // synchronous optimisation (when any loop closure exists); returns the optimised T_world_base of
-  // every sweep in input order. Sweeps may still be added afterwards.
+  // synchronous optimisation (when any loop closure exists); returns trajectory(). Sweeps may still be
+  // added afterwards.
   std::vector<Rigid3d> finish();
 
   GlobalSlam3dStatistics statistics() const;

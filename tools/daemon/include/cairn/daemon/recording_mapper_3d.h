@@ -20,11 +20,18 @@
 // its 2D slice (mapping/occupancy_slice.h, the profile's mapping.slice_* keys) as occupancy.png +
 // occupancy.yaml (occupancy_image.h).
 //
-// With loop_closure set, every registered sweep also goes to a GlobalSlam3d (lockstep: reproducible)
-// with the submaps it was inserted into; the outputs are then in its optimised world frame after a
-// final optimisation: sweep poses from GlobalSlam3d::finish(), IMU-rate poses moved by the correction
-// of the sweep that covers them, and the map assembled from chunks of consecutive sweeps
-// (mapping/chunked_point_cloud_map.h) placed by their optimised first sweep.
+// Back-end: with back_end set (made by the caller: new, GlobalSlam3d::from_state or ::load), or else
+// with loop_closure set (then made here, lockstep: reproducible), every registered sweep also goes to
+// a GlobalSlam3d with the submaps it was inserted into, except the sweeps stamped at or before the
+// last of the back-end's trajectory_stamps() at the start (a continued map: the loaded state already
+// holds them; the LIO still runs over them, so its state is the one of an uninterrupted run). The
+// outputs are then in its optimised world frame after a final GlobalSlam3d::finish(): sweep poses =
+// its whole trajectory (a continued map: the loaded sweeps first, then the new ones; localisation: this
+// recording's), IMU-rate poses moved by the correction of the sweep that covers them, and the map
+// assembled from chunks of consecutive sweeps (mapping/chunked_point_cloud_map.h) placed by their
+// optimised first sweep. A skipped sweep is placed by the loaded sweep with its stamp; without one,
+// its IMU-rate poses and map chunk are left out (counted in unplaced_imu_rate_poses). The caller's
+// back-end then holds the finished graph (e.g. for GlobalSlam3d::save).
 //
 // Not supported yet (Error): profiles whose lidar has no actuated mount or whose angle_source is
 // can_encoder (CAN encoder angles are not replayed here), and Ouster lidars.
@@ -51,7 +58,8 @@ struct RecordingMapper3dOptions {
   std::optional<double> duration_limit_s;        // stop this long after the first message
   bool poses_at_imu_rate = true;                 // also fill RecordingMapper3dResult::imu_rate_poses
   std::filesystem::path map_dir;                 // empty: no map; else writes <map_dir>/map.ply
-  std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt: odometry only
+  std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt (and no back_end): odometry only
+  mapping::GlobalSlam3d* back_end = nullptr;     // not owned, outlives the call; set: used instead of loop_closure
 };
 
 // The defaults used by `cairn map` for a profile: the profile's `odometry` section as cairnd reads it
@@ -75,11 +83,14 @@ struct RecordingMapper3dResult {
   double recording_duration_s = 0.0;      // first to last message used
   double wall_time_s = 0.0;
   double solve_time_s = 0.0;              // sum of the LIO solve times
-  std::optional<mapping::GlobalSlam3dStatistics> loop_closure;  // with options.loop_closure
+  std::optional<mapping::GlobalSlam3dStatistics> loop_closure;  // with a back-end
+  std::size_t skipped_sweeps = 0;         // not given to the back-end: the loaded state holds them
+  std::size_t unplaced_imu_rate_poses = 0;  // left out: in a skipped sweep without a loaded one of its stamp
 };
 
 // Error when the file is no readable MCAP, the profile lacks a supported lidar, an IMU or the tracks
-// (or the gpio_index_pulse index source), or the recording has none of their channels.
+// (or the gpio_index_pulse index source), the recording has none of their channels, or the back-end's
+// trajectory after finish() does not hold one pose per sweep it was given (after the loaded ones).
 Result<RecordingMapper3dResult> map_recording_3d(const std::filesystem::path& recording, const RobotProfile& profile,
                                                  const RecordingMapper3dOptions& options);
 
