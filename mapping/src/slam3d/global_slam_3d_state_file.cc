@@ -1,148 +1,50 @@
 #include "cairn/mapping/slam3d/global_slam_3d_state_file.h"
 
 #include <algorithm>
-#include <bit>
-#include <cmath>
-#include <fstream>
+#include <cstdint>
 #include <iterator>
-#include <span>
 #include <stdexcept>
-#include <string>
 #include <string_view>
-#include <system_error>
 #include <tuple>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Cholesky>
 
-#include "cairn/core/crc32.h"
+#include "../state_file/state_file_codec.h"
 
 namespace cairn::mapping {
 namespace {
 
 constexpr std::string_view kMagic = "CAIRNS3D";
-constexpr std::size_t kHeaderSize = 8 + 4 + 8 + 4;
 constexpr std::size_t kPoseBytes = 7 * 8;
 constexpr std::size_t kBlockBytes = 3 * 4 + TsdfGrid3d::kBlockVoxels * 8;
 
-class Writer {
- public:
-  void u8(std::uint8_t v) { bytes_.push_back(static_cast<std::byte>(v)); }
-  void u32(std::uint32_t v) {
-    for (int k = 0; k < 4; ++k) u8(static_cast<std::uint8_t>(v >> (8 * k)));
-  }
-  void u64(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) u8(static_cast<std::uint8_t>(v >> (8 * k)));
-  }
-  void i32(std::int32_t v) { u32(static_cast<std::uint32_t>(v)); }
-  void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  void size(std::size_t v) { u64(v); }
-  void pose(const Rigid3d& T) {
-    for (int k = 0; k < 3; ++k) f64(T.translation()[k]);
-    for (int k = 0; k < 4; ++k) f64(T.rotation().coeffs()[k]);  // x, y, z, w
-  }
-  std::vector<std::byte>& bytes() { return bytes_; }
+using state_file::StateReader;
+using state_file::StateWriter;
 
- private:
-  std::vector<std::byte> bytes_;
-};
+void write_pose(StateWriter& w, const Rigid3d& T) {
+  for (int k = 0; k < 3; ++k) w.f64(T.translation()[k]);
+  for (int k = 0; k < 4; ++k) w.f64(T.rotation().coeffs()[k]);  // x, y, z, w
+}
 
-// Reads fields in order; the first failure records "<file>: <what> at offset N (field F)" and every
-// later read returns zeros, so the parser stays linear and checks ok() before loops and at the end.
-class Reader {
- public:
-  Reader(std::span<const std::byte> data, std::size_t base_offset, std::string file)
-      : data_(data), base_(base_offset), file_(std::move(file)) {}
-
-  bool ok() const { return !failed_; }
-  const std::string& error() const { return error_; }
-  bool at_end() const { return pos_ == data_.size(); }
-  void fail(std::string_view what, std::string_view field) { fail_at(base_ + pos_, what, field); }
-  void fail_at(std::size_t offset, std::string_view what, std::string_view field) {
-    if (failed_) return;
-    failed_ = true;
-    error_ = file_ + ": " + std::string(what) + " at offset " + std::to_string(offset) + " (field " + std::string(field) +
-             ")";
-  }
-
-  std::uint64_t raw(std::size_t n, std::string_view field) {
-    if (failed_) return 0;
-    if (data_.size() - pos_ < n) {
-      fail("truncated", field);
-      return 0;
-    }
-    std::uint64_t v = 0;
-    for (std::size_t k = 0; k < n; ++k) v |= static_cast<std::uint64_t>(data_[pos_ + k]) << (8 * k);
-    pos_ += n;
-    return v;
-  }
-  std::uint8_t u8(std::string_view f) { return static_cast<std::uint8_t>(raw(1, f)); }
-  std::uint32_t u32(std::string_view f) { return static_cast<std::uint32_t>(raw(4, f)); }
-  std::uint64_t u64(std::string_view f) { return raw(8, f); }
-  std::int32_t i32(std::string_view f) { return static_cast<std::int32_t>(u32(f)); }
-  float f32(std::string_view f) { return std::bit_cast<float>(u32(f)); }
-  double f64(std::string_view f) { return std::bit_cast<double>(u64(f)); }
-  double finite_f64(std::string_view f) {
-    const std::size_t at = base_ + pos_;
-    const double v = f64(f);
-    if (!std::isfinite(v)) fail_at(at, "non-finite value", f);
-    return v;
-  }
-  bool flag(std::string_view f) {
-    const std::size_t at = base_ + pos_;
-    const std::uint8_t v = u8(f);
-    if (v > 1) fail_at(at, "bad boolean", f);
-    return v == 1;
-  }
-  // An element count, checked against the bytes left (each element needs at least min_bytes), so a
-  // corrupted count never makes us allocate more than the file holds.
-  std::size_t count(std::string_view f, std::size_t min_bytes) {
-    const std::size_t at = base_ + pos_;
-    const std::uint64_t n = u64(f);
-    if (failed_) return 0;
-    if (n > (data_.size() - pos_) / std::max<std::size_t>(min_bytes, 1)) {
-      fail_at(at, "count larger than the remaining file", f);
-      return 0;
-    }
-    return static_cast<std::size_t>(n);
-  }
-  // An index that must be below `limit`.
-  std::size_t index(std::string_view f, std::size_t limit) {
-    const std::size_t at = base_ + pos_;
-    const std::uint64_t v = u64(f);
-    if (failed_) return 0;
-    if (v >= limit) {
-      fail_at(at, "index " + std::to_string(v) + " out of range (count " + std::to_string(limit) + ")", f);
-      return 0;
-    }
-    return static_cast<std::size_t>(v);
-  }
-  Rigid3d pose(std::string_view f) {
-    Eigen::Vector3d t;
-    for (int k = 0; k < 3; ++k) t[k] = finite_f64(f);
-    Eigen::Vector4d q;
-    for (int k = 0; k < 4; ++k) q[k] = finite_f64(f);
-    if (ok() && !(q.norm() > 0.5 && q.norm() < 2.0)) fail("not a unit quaternion before", f);
-    if (!ok()) return Rigid3d();
-    return Rigid3d(t, Eigen::Quaterniond(q[3], q[0], q[1], q[2]));
-  }
-  std::size_t offset() const { return base_ + pos_; }
-
- private:
-  std::span<const std::byte> data_;
-  std::size_t base_;
-  std::string file_;
-  std::size_t pos_ = 0;
-  bool failed_ = false;
-  std::string error_;
-};
+// Seven finite f64s: translation, then quaternion x, y, z, w, whose norm must be near 1.
+Rigid3d read_pose(StateReader& r, std::string_view field) {
+  Eigen::Vector3d t;
+  for (int k = 0; k < 3; ++k) t[k] = r.finite_f64(field);
+  Eigen::Vector4d q;
+  for (int k = 0; k < 4; ++k) q[k] = r.finite_f64(field);
+  if (r.ok() && !(q.norm() > 0.5 && q.norm() < 2.0)) r.fail("not a unit quaternion before", field);
+  if (!r.ok()) return Rigid3d();
+  return Rigid3d(t, Eigen::Quaterniond(q[3], q[0], q[1], q[2]));
+}
 
 bool block_less(const TsdfBlockState3d& a, const TsdfBlockState3d& b) {
   return std::tie(a.index.x(), a.index.y(), a.index.z()) < std::tie(b.index.x(), b.index.y(), b.index.z());
 }
 
 std::vector<std::byte> encode(const GlobalSlam3dState& s) {
-  Writer w;
+  StateWriter w;
   w.i32(s.map_level);
   w.size(s.levels.size());
   for (const TsdfLevelGeometry3d& g : s.levels) {
@@ -154,7 +56,7 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
   w.size(s.nodes.size());
   for (const GlobalSlam3dState::Sweep& sweep : s.sweeps) {
     w.u64(static_cast<std::uint64_t>(sweep.time.ns()));
-    w.pose(sweep.T_local_base);
+    write_pose(w, sweep.T_local_base);
     w.size(sweep.graph_node);
     w.size(sweep.submaps.size());
     for (const std::size_t m : sweep.submaps) w.size(m);
@@ -164,7 +66,7 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
     }
   }
   for (const GlobalSlam3dState::Submap& m : s.submaps) {
-    w.pose(m.T_local_submap);
+    write_pose(w, m.T_local_submap);
     w.size(m.graph_node);
     w.size(m.sweeps.size());
     for (const std::size_t sweep : m.sweeps) w.size(sweep);
@@ -182,15 +84,15 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
     }
   }
   for (const GlobalSlam3dState::Node& n : s.nodes) {
-    w.u8(n.kind == PoseGraphNodeKind3d::kSubmap ? 1 : 0);
-    w.pose(n.pose);
-    w.u8(n.fixed ? 1 : 0);
+    w.boolean(n.kind == PoseGraphNodeKind3d::kSubmap);
+    write_pose(w, n.pose);
+    w.boolean(n.fixed);
   }
   w.size(s.constraints.size());
   for (const PoseGraphConstraint3d& c : s.constraints) {
     w.size(c.from_node);
     w.size(c.to_node);
-    w.pose(c.T_from_to);
+    write_pose(w, c.T_from_to);
     for (int i = 0; i < 6; ++i) {
       for (int j = 0; j < 6; ++j) w.f64(c.information(i, j));
     }
@@ -201,7 +103,7 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
     w.size(sweep);
     w.size(submap);
   }
-  w.pose(s.T_world_local);
+  write_pose(w, s.T_world_local);
   for (const std::size_t c : {s.sweeps_since_solve, s.pending_closures, s.loop_closures, s.finished_submaps, s.searches,
                               s.rejected, s.failed_searches, s.dropped_searches, s.optimizations, s.failed_optimizations}) {
     w.size(c);
@@ -209,7 +111,7 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
   return std::move(w.bytes());
 }
 
-GlobalSlam3dState decode(Reader& r) {
+GlobalSlam3dState decode(StateReader& r) {
   GlobalSlam3dState s;
   s.map_level = r.i32("map_level");
   if (r.ok() && s.map_level < 0) r.fail("negative value before", "map_level");
@@ -230,7 +132,7 @@ GlobalSlam3dState decode(Reader& r) {
   for (GlobalSlam3dState::Sweep& sweep : s.sweeps) {
     if (!r.ok()) break;
     sweep.time = Time::from_ns(static_cast<std::int64_t>(r.u64("sweep.time")));
-    sweep.T_local_base = r.pose("sweep.T_local_base");
+    sweep.T_local_base = read_pose(r, "sweep.T_local_base");
     node_refs.emplace_back(0, r.offset());
     sweep.graph_node = r.index("sweep.graph_node", n_nodes);
     node_refs.back().first = sweep.graph_node;
@@ -244,7 +146,7 @@ GlobalSlam3dState decode(Reader& r) {
   std::vector<std::pair<std::size_t, std::size_t>> submap_node_refs;
   for (GlobalSlam3dState::Submap& m : s.submaps) {
     if (!r.ok()) break;
-    m.T_local_submap = r.pose("submap.T_local_submap");
+    m.T_local_submap = read_pose(r, "submap.T_local_submap");
     submap_node_refs.emplace_back(0, r.offset());
     m.graph_node = r.index("submap.graph_node", n_nodes);
     submap_node_refs.back().first = m.graph_node;
@@ -272,9 +174,9 @@ GlobalSlam3dState decode(Reader& r) {
   }
   for (GlobalSlam3dState::Node& n : s.nodes) {
     if (!r.ok()) break;
-    n.kind = r.flag("node.kind") ? PoseGraphNodeKind3d::kSubmap : PoseGraphNodeKind3d::kScan;
-    n.pose = r.pose("node.pose");
-    n.fixed = r.flag("node.fixed");
+    n.kind = r.boolean("node.kind") ? PoseGraphNodeKind3d::kSubmap : PoseGraphNodeKind3d::kScan;
+    n.pose = read_pose(r, "node.pose");
+    n.fixed = r.boolean("node.fixed");
   }
   for (const auto& [node, at] : node_refs) {
     if (r.ok() && s.nodes[node].kind != PoseGraphNodeKind3d::kScan) r.fail_at(at, "sweep names a submap node", "sweep.graph_node");
@@ -291,7 +193,7 @@ GlobalSlam3dState decode(Reader& r) {
     c.from_node = r.index("constraint.from_node", n_nodes);
     c.to_node = r.index("constraint.to_node", n_nodes);
     if (r.ok() && c.from_node == c.to_node) r.fail_at(at, "constraint from a node to itself", "constraint.from_node");
-    c.T_from_to = r.pose("constraint.T_from_to");
+    c.T_from_to = read_pose(r, "constraint.T_from_to");
     const std::size_t info_at = r.offset();
     for (int i = 0; i < 6; ++i) {
       for (int j = 0; j < 6; ++j) c.information(i, j) = r.finite_f64("constraint.information");
@@ -308,10 +210,10 @@ GlobalSlam3dState decode(Reader& r) {
     sweep = r.index("searched.sweep", n_sweeps);
     submap = r.index("searched.submap", n_submaps);
   }
-  s.T_world_local = r.pose("T_world_local");
+  s.T_world_local = read_pose(r, "T_world_local");
   for (std::size_t* c : {&s.sweeps_since_solve, &s.pending_closures, &s.loop_closures, &s.finished_submaps, &s.searches,
                          &s.rejected, &s.failed_searches, &s.dropped_searches, &s.optimizations, &s.failed_optimizations}) {
-    *c = static_cast<std::size_t>(r.u64("counters"));
+    *c = r.size("counters");
   }
   if (r.ok() && !r.at_end()) r.fail("trailing bytes after the payload", "end");
   return s;
@@ -368,62 +270,11 @@ MultiResolutionTsdf3d tsdf_from_levels_3d(const std::vector<TsdfLevelGeometry3d>
 }
 
 Result<void> save_global_slam_3d_state(const std::filesystem::path& path, const GlobalSlam3dState& state) {
-  const std::vector<std::byte> payload = encode(state);
-  Writer header;
-  for (const char c : kMagic) header.u8(static_cast<std::uint8_t>(c));
-  header.u32(kGlobalSlam3dStateFormatVersion);
-  header.u64(payload.size());
-  header.u32(crc32_ieee(payload));
-  std::filesystem::path tmp = path;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) return Error{path.string() + ": cannot open " + tmp.string() + " for writing"};
-    out.write(reinterpret_cast<const char*>(header.bytes().data()), static_cast<std::streamsize>(header.bytes().size()));
-    out.write(reinterpret_cast<const char*>(payload.data()), static_cast<std::streamsize>(payload.size()));
-    out.flush();
-    if (!out) return Error{path.string() + ": write to " + tmp.string() + " failed"};
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) return Error{path.string() + ": rename from " + tmp.string() + " failed: " + ec.message()};
-  return {};
+  return state_file::write_state_file(path, kMagic, kGlobalSlam3dStateFormatVersion, encode(state));
 }
 
 Result<GlobalSlam3dState> load_global_slam_3d_state(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{path.string() + ": cannot open for reading"};
-  std::vector<char> raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return Error{path.string() + ": read failed"};
-  const std::span<const std::byte> bytes(reinterpret_cast<const std::byte*>(raw.data()), raw.size());
-  Reader header(bytes.first(std::min(bytes.size(), kHeaderSize)), 0, path.string());
-  std::string magic;
-  for (std::size_t k = 0; k < kMagic.size(); ++k) magic.push_back(static_cast<char>(header.u8("magic")));
-  if (!header.ok()) return Error{header.error()};
-  if (magic != kMagic) return Error{path.string() + ": not a cairn 3D SLAM state file (bad magic at offset 0, field magic)"};
-  const std::uint32_t version = header.u32("format_version");
-  if (header.ok() && version != kGlobalSlam3dStateFormatVersion) {
-    return Error{path.string() + ": format version " + std::to_string(version) +
-                 " at offset 8 (field format_version), this build reads " +
-                 std::to_string(kGlobalSlam3dStateFormatVersion)};
-  }
-  const std::uint64_t payload_size = header.u64("payload_size");
-  const std::uint32_t crc = header.u32("payload_crc32");
-  if (!header.ok()) return Error{header.error()};
-  if (bytes.size() - kHeaderSize != payload_size) {
-    return Error{path.string() + ": payload size " + std::to_string(payload_size) +
-                 " at offset 12 (field payload_size) but the file holds " + std::to_string(bytes.size() - kHeaderSize) +
-                 " bytes after the header (truncated or extended)"};
-  }
-  const std::span<const std::byte> payload = bytes.subspan(kHeaderSize);
-  if (crc32_ieee(payload) != crc) {
-    return Error{path.string() + ": CRC-32 mismatch over the payload at offset " + std::to_string(kHeaderSize) +
-                 " (field payload_crc32 at offset 20): the file is corrupted"};
-  }
-  Reader reader(payload, kHeaderSize, path.string());
-  GlobalSlam3dState state = decode(reader);
-  if (!reader.ok()) return Error{reader.error()};
-  return state;
+  return state_file::load_state_file(path, kMagic, kGlobalSlam3dStateFormatVersion, "cairn 3D SLAM state file", decode);
 }
 
 }  // namespace cairn::mapping
