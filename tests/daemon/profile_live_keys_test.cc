@@ -2,13 +2,12 @@
 // actuator encoder of angle_source: can_encoder.
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "cairn/core/config_error.h"
 #include "cairn/daemon/profile.h"
+#include "../support/test_profile.h"
 
 namespace cairn::daemon {
 namespace {
@@ -16,21 +15,11 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write_profile(const std::string& name, const std::string& sources) {
-  const fs::path dir = fs::temp_directory_path() / "cairn_profile_live_keys";
-  fs::create_directories(dir);
-  const fs::path path = dir / (name + ".yaml");
-  std::ofstream(path) << "description: \"test\"\nsources:\n" << sources << "realtime: {enabled: false}\n";
-  return path;
+  return cairn::testing::write_test_profile("cairn_profile_live_keys", name,
+                                            "description: \"test\"\nsources:\n" + sources + "realtime: {enabled: false}\n");
 }
 
-std::string error_of(const fs::path& path) {
-  try {
-    (void)load_robot_profile(path);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const fs::path& path) { return cairn::testing::profile_load_error(path); }
 
 constexpr const char* kTracks = R"(  - name: tracks
     device: canopen_track_encoders

@@ -2,14 +2,13 @@
 // cairnd and `cairn map` build from it (sweep_odometry_options).
 
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "cairn/core/config_error.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/sweep_odometry.h"
+#include "../support/test_profile.h"
 
 namespace cairn::daemon {
 namespace {
@@ -17,24 +16,10 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path write_profile(const std::string& name, const std::string& odometry) {
-  const fs::path dir = fs::temp_directory_path() / "cairn_profile_odometry_submaps";
-  fs::create_directories(dir);
-  const fs::path path = dir / (name + ".yaml");
-  std::ofstream(path) << "description: \"test\"\nsources:\n  - name: imu\n    device: xsens_mti\n"
-                         "    serial: {device_path: /dev/ttyUSB0}\n    expected_rate_hz: 400\n"
-                         "realtime: {enabled: false}\n"
-                      << odometry;
-  return path;
+  return cairn::testing::write_test_profile("cairn_profile_odometry_submaps", name, cairn::testing::imu_only_profile(odometry));
 }
 
-std::string error_of(const fs::path& path) {
-  try {
-    (void)load_robot_profile(path);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const fs::path& path) { return cairn::testing::profile_load_error(path); }
 
 TEST(ProfileOdometrySubmaps, DefaultIsFortyInsertions) {
   const RobotProfile p = load_robot_profile(write_profile("default", ""));
