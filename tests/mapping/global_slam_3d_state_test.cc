@@ -13,6 +13,7 @@
 #include "cairn/mapping/slam3d/active_submaps_3d.h"
 #include "cairn/mapping/slam3d/global_slam_3d.h"
 #include "cairn/mapping/slam3d/global_slam_3d_state_file.h"
+#include "hall_global_slam_options.h"
 #include "synthetic_scene_3d.h"
 
 namespace cairn::mapping {
@@ -20,39 +21,9 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-// The options of global_slam_3d_test.cc (same scene, same drive).
-Submap3dOptions submap_options() {
-  Submap3dOptions o;
-  o.map.finest_resolution_m = 0.2;
-  o.map.levels = 2;
-  o.map.level_scale = 3.0;
-  o.inserter.update_rule = TsdfUpdateRule::kApproximateEuclidean;
-  o.insertions_per_submap = 10;
-  return o;
-}
-
-GlobalSlam3dOptions test_options() {
-  GlobalSlam3dOptions o;
-  o.pose_graph.num_threads = 1;
-  o.matcher.map_level = 0;
-  o.matcher.linear_search_window_xy_m = 2.5;
-  o.matcher.linear_search_window_z_m = 0.3;
-  o.matcher.angular_search_window_deg = 16.0;
-  o.matcher.depth = 5;
-  o.matcher.max_mean_abs_tsdf_m = 0.22;
-  o.matcher.min_overlap_fraction = 0.5;
-  o.search_pool.num_threads = 2;
-  o.search_pool.max_queued_jobs = 1024;
-  o.max_constraint_distance_m = 6.0;
-  o.max_candidate_submaps = 3;
-  o.search_every_nth_sweep = 5;
-  o.sweeps_per_finished_submap = 2;
-  o.optimize_every_n_sweeps = 10;
-  o.max_points_per_search = 400;
-  o.matching_voxel_m = 0.3;
-  o.lockstep = true;
-  return o;
-}
+// The options of global_slam_3d_test.cc (same scene, same drive), lockstep.
+Submap3dOptions submap_options() { return testing::hall_submap_options(); }
+GlobalSlam3dOptions test_options() { return testing::hall_global_slam_options(true); }
 
 // A drive through the hall and the producer of its sweeps: like the odometry, it builds the submaps as
 // the sweeps come (GlobalSlam3d reads a submap once it has finished, so sweeps must be handed over as

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "cairn/mapping/slam3d/active_submaps_3d.h"
+#include "hall_global_slam_options.h"
 #include "synthetic_scene_3d.h"
 
 namespace cairn::mapping {
@@ -15,40 +16,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-Submap3dOptions submap_options() {
-  Submap3dOptions o;
-  o.map.finest_resolution_m = 0.2;
-  o.map.levels = 2;
-  o.map.level_scale = 3.0;
-  o.inserter.update_rule = TsdfUpdateRule::kApproximateEuclidean;  // distances along the normal, as the odometry inserts
-  o.insertions_per_submap = 10;
-  return o;
-}
-
-GlobalSlam3dOptions test_options(bool lockstep) {
-  GlobalSlam3dOptions o;
-  o.pose_graph.num_threads = 1;
-  o.matcher.map_level = 0;
-  o.matcher.linear_search_window_xy_m = 2.5;
-  o.matcher.linear_search_window_z_m = 0.3;
-  o.matcher.angular_search_window_deg = 16.0;
-  o.matcher.depth = 5;
-  // Correct revisits score 0.13-0.22 m here (points on surfaces the submap never saw count tau = 0.6 m),
-  // views of other places 0.3 m and more.
-  o.matcher.max_mean_abs_tsdf_m = 0.22;
-  o.matcher.min_overlap_fraction = 0.5;
-  o.search_pool.num_threads = 2;
-  o.search_pool.max_queued_jobs = 1024;
-  o.max_constraint_distance_m = 6.0;
-  o.max_candidate_submaps = 3;
-  o.search_every_nth_sweep = 5;
-  o.sweeps_per_finished_submap = 2;
-  o.optimize_every_n_sweeps = 10;
-  o.max_points_per_search = 400;
-  o.matching_voxel_m = 0.3;
-  o.lockstep = lockstep;
-  return o;
-}
+Submap3dOptions submap_options() { return testing::hall_submap_options(); }
+GlobalSlam3dOptions test_options(bool lockstep) { return testing::hall_global_slam_options(lockstep); }
 
 struct Drive {
   std::vector<Rigid3d> truth;
