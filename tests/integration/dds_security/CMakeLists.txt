@@ -1,7 +1,10 @@
 # DDS Security: cairnd with config/dds/cyclonedds-robot-secure.xml and keys from tools/dds-keys, against
-# cairn-station with the operator's identity, without security, and with an identity that may not
-# command. Every case runs inside its own network namespace with only lo, multicast on (tests/netns-run).
-add_executable(dds_security_test dds_security_test.cc ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc)
+# cairn-station with the operator's identity, without security, with an identity that may not command,
+# with forged key folders (impostor_keys.cc), and under a tcpdump capture (wire_capture.cc, skipped
+# without tcpdump). Every case runs inside its own network namespace with only lo, multicast on
+# (tests/netns-run).
+add_executable(dds_security_test dds_security_test.cc impostor_keys.cc wire_capture.cc
+  ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc)
 target_include_directories(dds_security_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
 target_link_libraries(dds_security_test PRIVATE cairn_daemon nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(dds_security_test PRIVATE

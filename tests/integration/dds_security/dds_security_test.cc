@@ -3,7 +3,12 @@
 //  - a station with the operator's identity reads /cairn/status and commands the robot;
 //  - a station without security sees nothing, and its command never reaches cairnd;
 //  - a station with a valid identity whose permissions do not grant publishing rt/cairn/command reads
-//    /cairn/status but cannot create the command writer, so cairnd receives nothing from it.
+//    /cairn/status but cannot create the command writer, so cairnd receives nothing from it;
+//  - stations whose own side lets them create the command writer, refused by cairnd itself: one under an
+//    identity CA of its own, and one with a valid identity but permissions signed by a made-up CA;
+//  - permissions edited after signing, or another participant's, stop the station's own start-up;
+//  - a tcpdump capture of a secured session holds no plaintext topic data (skipped without tcpdump).
+// The forged key folders come from impostor_keys.h.
 // ctest runs this binary inside tests/netns-run (a network namespace with only lo, multicast on); the
 // test refuses to start DDS if it sees any other interface.
 
@@ -22,7 +27,9 @@
 
 #include "cairn/daemon/profile.h"
 #include "../../support/loopback_namespace.h"
+#include "impostor_keys.h"
 #include "process_runner.h"
+#include "wire_capture.h"
 
 namespace cairn::testing {
 namespace {
@@ -227,6 +234,142 @@ TEST(DdsSecurity, AuthenticatedParticipantWithoutCommandPermissionCannotCommand)
       << command.err;
   ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
   EXPECT_TRUE(robot.sent_on("rt/cairn/command_ack").empty());
+}
+
+// After SecuredRobot::stop(): cairnd received, acknowledged and logged no command, and its mode stayed the
+// default in every status it published.
+void expect_robot_did_nothing(const SecuredRobot& robot) {
+  const json summary = json::parse(read_file(robot.dir() / "out/summary.json"));
+  EXPECT_EQ(summary["dds"]["commands_received"], 0) << summary["dds"].dump();
+  EXPECT_EQ(summary["dds"]["acks_published"], 0) << summary["dds"].dump();
+  EXPECT_TRUE(robot.sent_on("rt/cairn/command_ack").empty());
+  const auto statuses = robot.sent_on("rt/cairn/status");
+  EXPECT_FALSE(statuses.empty());
+  for (const json& s : statuses) {
+    EXPECT_EQ(s.at("mode"), "manual") << s.dump();
+    EXPECT_EQ(s.at("paused"), false) << s.dump();
+  }
+  EXPECT_EQ(robot.cairnd_stderr().find("[info] command "), std::string::npos) << robot.cairnd_stderr();
+}
+
+// cairn-station's answer when its command writer exists but no cairnd reader ever matched it (exit 3);
+// its own access control refusing the writer would be exit 1 instead.
+constexpr const char* kNoRobotMatchedTheWriter = "no cairnd answered on rt/cairn/command within";
+
+TEST(DdsSecurity, RobotRefusesAStationWhoseCertificateComesFromAnotherIdentityCa) {
+  REQUIRE_LOOPBACK_NAMESPACE();
+  SecuredRobot robot("dds-sec-foreign-ca");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  const StationRun reachable = run_station(robot.dir() / "operator-status", kStationSecureConfig, 15,
+                                           {"status", "--once"}, secure_env(robot.keys(), "operator"));
+  ASSERT_EQ(reachable.status, 0) << reachable.err;
+  // Cyclone begins the handshake from the participant with the lower GUID, and with the builtin PKI-DH
+  // plugin the GUID starts with 47 bits of the SHA-256 of the certificate subject. CN=impostor,O=cairn
+  // sorts below CN=robot,O=cairn (CN=operator does not), so the station sends its certificate first and
+  // never gets to judge the robot's: the refusal asserted below is the robot's alone.
+  const fs::path impostor = keys_under_own_ca(robot.dir() / "impostor-keys", "impostor");
+  const auto impostor_env = secure_env(impostor, "impostor");
+  const StationRun status =
+      run_station(robot.dir() / "status", kStationSecureConfig, 4, {"status", "--once"}, impostor_env);
+  EXPECT_EQ(status.status, 3) << status.err;
+  EXPECT_EQ(status.out.find("source vlp16"), std::string::npos) << status.out;
+  const StationRun command = run_station(robot.dir() / "command", kStationSecureConfig, 4,
+                                         {"command", "set-mode", "--mode", "explore"}, impostor_env);
+  EXPECT_EQ(command.status, 3) << command.err;
+  EXPECT_NE(command.err.find(kNoRobotMatchedTheWriter), std::string::npos) << command.err;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+  EXPECT_NE(robot.cairnd_stderr().find("Begin handshake reply failed: Certificate not valid: error: unable to get "
+                                       "local issuer certificate; subject: /CN=impostor/O=cairn"),
+            std::string::npos)
+      << robot.cairnd_stderr();
+  expect_robot_did_nothing(robot);
+}
+
+TEST(DdsSecurity, RobotRefusesAValidIdentityWithPermissionsNotSignedByItsPermissionsCa) {
+  REQUIRE_LOOPBACK_NAMESPACE();
+  SecuredRobot robot("dds-sec-forged-permissions");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  // With its real permissions the observer is authenticated and reads the robot ...
+  const StationRun genuine = run_station(robot.dir() / "observer-status", kStationSecureConfig, 15,
+                                         {"status", "--once"}, secure_env(robot.keys(), "observer"));
+  ASSERT_EQ(genuine.status, 0) << genuine.err;
+  // ... with the same certificate and forged operator permissions its own access control lets it create
+  // the command writer (no "Not Allowed By Security", unlike the observer test above), but no robot
+  // reader ever matches it.
+  const fs::path forged = keys_with_permissions_from_own_ca(robot.dir() / "forged-keys", robot.keys(), "observer");
+  const auto forged_env = secure_env(forged, "observer");
+  const StationRun command = run_station(robot.dir() / "command", kStationSecureConfig, 4,
+                                         {"command", "set-mode", "--mode", "explore"}, forged_env);
+  EXPECT_EQ(command.status, 3) << command.err;
+  EXPECT_NE(command.err.find(kNoRobotMatchedTheWriter), std::string::npos) << command.err;
+  EXPECT_EQ(command.err.find("Not Allowed By Security"), std::string::npos) << command.err;
+  const StationRun status =
+      run_station(robot.dir() / "status", kStationSecureConfig, 4, {"status", "--once"}, forged_env);
+  EXPECT_EQ(status.status, 3) << status.err;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+  // After authentication each side checks the other's signed permissions against its own permissions CA
+  // (so the station also refuses the robot's); the robot logs its own refusal of the station's.
+  const std::string robot_log = robot.cairnd_stderr();
+  const std::size_t refusal = robot_log.find("Could not get remote participant");
+  ASSERT_NE(refusal, std::string::npos) << robot_log;
+  EXPECT_NE(robot_log.find("permissions from plugin: Failed to parse PKCS7 SMIME document", refusal), std::string::npos)
+      << robot_log;
+  expect_robot_did_nothing(robot);
+}
+
+TEST(DdsSecurity, StationWithTamperedOrBorrowedPermissionsDoesNotStart) {
+  REQUIRE_LOOPBACK_NAMESPACE();
+  const fs::path dir = fresh_temp_dir("dds-sec-tampered");
+  const fs::path keys = dir / "keys";
+  ASSERT_EQ(run_to_completion({kDdsKeys.string(), keys.string(), "--observer", "observer", "--days", "2"},
+                              dir / "dds-keys", 30s),
+            0)
+      << read_file(dir / "dds-keys.err");
+  // Forgeries that keep the real permissions CA never reach the wire: the station's own participant
+  // checks its permissions at creation (exit 1, before any writer exists).
+  const StationRun tampered =
+      run_station(dir / "tampered", kStationSecureConfig, 4, {"command", "set-mode", "--mode", "explore"},
+                  secure_env(keys_with_tampered_permissions(dir / "tampered-keys", keys, "observer"), "observer"));
+  EXPECT_EQ(tampered.status, 1) << tampered.err;
+  EXPECT_NE(tampered.err.find("validating local permissions"), std::string::npos) << tampered.err;
+  EXPECT_NE(tampered.err.find("signature failure"), std::string::npos) << tampered.err;
+  const StationRun borrowed = run_station(
+      dir / "borrowed", kStationSecureConfig, 4, {"command", "set-mode", "--mode", "explore"},
+      secure_env(keys_with_borrowed_permissions(dir / "borrowed-keys", keys, "observer", "operator"), "observer"));
+  EXPECT_EQ(borrowed.status, 1) << borrowed.err;
+  EXPECT_NE(borrowed.err.find("validating local permissions: Subject name is invalid"), std::string::npos)
+      << borrowed.err;
+}
+
+TEST(DdsSecurity, CapturedSecuredSessionHasNoPlaintextTopicData) {
+  REQUIRE_LOOPBACK_NAMESPACE();
+  const std::optional<fs::path> tcpdump = tcpdump_path();
+  if (!tcpdump) GTEST_SKIP() << "tcpdump is not installed (Debian package tcpdump)";
+  LoopbackCapture capture(*tcpdump, fresh_temp_dir("dds-sec-capture"));
+  SecuredRobot robot("dds-sec-wire");
+  ASSERT_EQ(robot.keys_status(), 0) << read_file(robot.dir() / "dds-keys.err");
+  const auto operator_env = secure_env(robot.keys(), "operator");
+  const StationRun command = run_station(robot.dir() / "command", kStationSecureConfig, 15,
+                                         {"command", "set-mode", "--mode", "explore"}, operator_env);
+  ASSERT_EQ(command.status, 0) << command.err;
+  const StationRun status =
+      run_station(robot.dir() / "status", kStationSecureConfig, 15, {"status", "--once"}, operator_env);
+  ASSERT_EQ(status.status, 0) << status.err;
+  // What the station printed crossed the wire: profile name, source name and mode in /cairn/status.
+  ASSERT_NE(status.out.find("cairnd dds-secured-lidar"), std::string::npos) << status.out;
+  ASSERT_NE(status.out.find("source vlp16"), std::string::npos) << status.out;
+  ASSERT_NE(status.out.find("mode explore"), std::string::npos) << status.out;
+  ASSERT_EQ(robot.stop(), 0) << robot.cairnd_stderr();
+  const std::string wire = capture.stop();
+  // The capture holds the session: participant announcements stay readable, as DDS Security requires.
+  EXPECT_NE(wire.find("__ProcessName"), std::string::npos) << capture.log();
+  EXPECT_NE(wire.find("cairnd"), std::string::npos) << capture.log();
+  // Sample data, type names and topic names of the secured topics are not. (rt/cairn/command is not
+  // searched for: the handshake carries each side's signed permissions document, which names it.)
+  for (const char* plaintext : {"dds-secured-lidar", "vlp16", "explore", "manual", "cairn_msgs", "CommandAck",
+                                "rt/cairn/status", "rt/cairn/command_ack", "rt/points"}) {
+    EXPECT_EQ(wire.find(plaintext), std::string::npos) << plaintext;
+  }
 }
 
 }  // namespace
