@@ -1,9 +1,10 @@
-// Live bench: cairn-sim --live feeds cairnd over loopback UDP (VLP-16) and ptys (Xsens MTi, TI radar)
-// for 10 s, and cairnd's health monitor reports every simulated source alive at its expected rate.
-// cairnd also configures the simulated MTi at start-up (xsens.imu_rate_hz), which the simulator must
-// acknowledge like an MTi-100 or cairnd gives up on the IMU. The CAN tracks have no live transport
-// without a vcan interface: cairnd must report that source unavailable. Only loopback and ptys are
-// used (no DDS), so the test runs without a network namespace; the UDP ports are picked free.
+// Live bench: cairn-sim --live feeds cairnd over loopback UDP (VLP-16) and ptys (Xsens MTi, TI radar,
+// and the CAN track encoders as a `candump -L` line stream, can.candump_stream) for 10 s, and cairnd's
+// health monitor reports every simulated source alive at its expected rate (frames per second: MTData2
+// messages, radar frames, CAN frames). cairnd also configures the simulated MTi at start-up
+// (xsens.imu_rate_hz), which the simulator must acknowledge like an MTi-100 or cairnd gives up on the
+// IMU. Only loopback and ptys are used (no DDS), so the test runs without a network namespace; the UDP
+// ports are picked free.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -12,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -39,6 +41,9 @@ const fs::path kScenario = fs::path(CAIRN_SOURCE_DIR) / "tools/sim/scenarios/ram
 
 constexpr double kCairndRunS = 10.0;
 constexpr double kRateTolerance = 0.15;
+// The simulated CANopen bus (track_encoder_simulator.h): SYNC every 10 ms, then a TPDO1 of each of the
+// two nodes; a heartbeat of each node every 100 ms.
+constexpr double kTrackFramesHz = 100.0 * 3 + 10.0 * 2;
 
 // A UDP port on 127.0.0.1 nobody is bound to right now.
 std::uint16_t free_udp_port() {
@@ -82,8 +87,9 @@ std::string live_profile(const fs::path& dir, std::uint16_t data_port, std::uint
        "    queue: {depth: 4096}\n"
        "  - name: tracks\n"
        "    device: canopen_track_encoders\n"
-       "    can: {interface: cairnsimnone0}\n"
-       "    expected_rate_hz: 200\n"
+    << "    can: {candump_stream: " << (dir / "dev/tracks").string() << "}\n"
+    << "    expected_rate_hz: " << kTrackFramesHz << "\n"
+       "    queue: {depth: 4096}\n"
        "  - name: radar\n"
        "    device: ti_mmwave_radar\n"
     << "    serial: {device_path: " << (dir / "dev/radar").string() << ", baud_rate: 921600}\n"
@@ -99,7 +105,8 @@ struct HealthLine {
   std::map<std::string, bool> dead;
 };
 
-// cairnd's debug health lines: "... ok | vlp16 754 Hz imu 400 Hz tracks 0 Hz DEAD radar 10 Hz | drops 0 | ...".
+// cairnd's debug health lines: "... ok | vlp16 754 Hz imu 400 Hz tracks 320 Hz radar 10 Hz | drops 0 | ...",
+// a dead source with " DEAD" after its rate.
 std::vector<HealthLine> health_lines(const std::string& log) {
   std::vector<HealthLine> out;
   std::istringstream in(log);
@@ -144,7 +151,8 @@ TEST(SimLive, CairndReadsTheSimulatorOverLoopbackAndPtysWithEverySourceAliveAtIt
                    {}, dir / "sim");
   // The ptys are published once the simulator is ready to send.
   ASSERT_TRUE(wait_for_path(dir / "dev/imu", std::chrono::seconds(8)) &&
-              wait_for_path(dir / "dev/radar", std::chrono::seconds(1)))
+              wait_for_path(dir / "dev/radar", std::chrono::seconds(1)) &&
+              wait_for_path(dir / "dev/tracks", std::chrono::seconds(1)))
       << sim.stderr_text() << sim.stdout_text();
   const double gt_expected_start_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -165,31 +173,37 @@ TEST(SimLive, CairndReadsTheSimulatorOverLoopbackAndPtysWithEverySourceAliveAtIt
   ASSERT_TRUE(sim_status.has_value()) << "cairn-sim did not stop on SIGTERM";
   EXPECT_EQ(*sim_status, 0) << sim.stderr_text();
   EXPECT_FALSE(fs::exists(dir / "dev/imu")) << "the simulator leaves its pty symlinks behind";
+  EXPECT_FALSE(fs::exists(dir / "dev/tracks")) << "the simulator leaves its candump pty symlink behind";
 
   const std::string log = cairnd.stderr_text();
   EXPECT_NE(log.find("Xsens configured for 400 Hz"), std::string::npos) << log;
   const std::vector<HealthLine> lines = health_lines(log);
   // One line per 0.5 s; the first second is start-up (the pty's first reads may hold a burst).
   ASSERT_GE(lines.size(), 16U) << log;
-  // Every source alive in every health line. The health monitor's rate counts what each transport
-  // delivers: datagrams for UDP (one per packet), read() chunks for serial (a frame may be split or
-  // merged), so the VLP-16 rate is checked there and the serial devices' frame rates below.
-  for (const char* name : {"vlp16", "imu", "radar"}) {
+  // Every source alive in every health line, and at its expected rate over the run. The health
+  // monitor's rate counts frames: datagrams for UDP, one slot per CAN frame for the candump stream,
+  // decoded frames for serial (a read() chunk may hold part of a frame or several).
+  const std::map<std::string, double> expected_hz{
+      {"vlp16", 754.0}, {"imu", 400.0}, {"tracks", kTrackFramesHz}, {"radar", 10.0}};
+  for (const auto& [name, rate] : expected_hz) {
+    double sum = 0.0;
     for (std::size_t i = 2; i < lines.size(); ++i) {
       ASSERT_TRUE(lines[i].rate_hz.contains(name)) << "health line " << i << " has no source " << name;
       EXPECT_FALSE(lines[i].dead.at(name)) << name << " dead in health line " << i;
+      sum += lines[i].rate_hz.at(name);
     }
+    const double mean = sum / static_cast<double>(lines.size() - 2);
+    std::printf("health monitor: %s %.1f Hz (expected %.0f) over %zu periods\n", name.c_str(), mean, rate,
+                lines.size() - 2);
+    EXPECT_NEAR(mean, rate, kRateTolerance * rate) << name << " measured by the health monitor over "
+                                                   << lines.size() - 2 << " periods";
   }
-  double vlp16_sum = 0.0;
-  for (std::size_t i = 2; i < lines.size(); ++i) vlp16_sum += lines[i].rate_hz.at("vlp16");
-  EXPECT_NEAR(vlp16_sum / static_cast<double>(lines.size() - 2), 754.0, kRateTolerance * 754.0)
-      << "vlp16 measured by the health monitor over " << lines.size() - 2 << " periods";
 
   const nlohmann::json s = nlohmann::json::parse(read_file(dir / "out/summary.json"));
   EXPECT_EQ(s.at("mode"), "live");
-  ASSERT_TRUE(s.contains("unavailable_sources")) << s.dump(2);
-  EXPECT_EQ(s.at("unavailable_sources"), nlohmann::json::array({"tracks"}));
-  // What arrived also decodes: VLP-16 packets without errors, MTi samples and radar frames.
+  EXPECT_FALSE(s.contains("unavailable_sources")) << s.dump(2);
+  // What arrived also decodes: VLP-16 packets without errors, MTi samples, radar frames and the
+  // track encoders' CANopen frames (samples at the SYNC rate, both nodes operational).
   const nlohmann::json& lidar = s.at("lidar").at("decode.vlp16");
   EXPECT_GT(lidar.at("packets").get<double>(), 0.9 * 754 * kCairndRunS) << lidar.dump(2);
   EXPECT_EQ(lidar.at("decode_errors").get<int>(), 0) << lidar.dump(2);
@@ -199,6 +213,13 @@ TEST(SimLive, CairndReadsTheSimulatorOverLoopbackAndPtysWithEverySourceAliveAtIt
   const nlohmann::json& radar = s.at("radar").at("decode.radar");
   EXPECT_GT(radar.at("frames").get<double>(), 0.9 * 10 * kCairndRunS) << radar.dump(2);
   EXPECT_EQ(radar.at("decode_errors").get<int>(), 0) << radar.dump(2);
+  const nlohmann::json& track_source = s.at("sources").at("tracks");
+  EXPECT_EQ(track_source.at("malformed").get<int>(), 0) << track_source.dump(2);
+  const nlohmann::json& tracks = s.at("track_encoders").at("decode.tracks");
+  EXPECT_GT(tracks.at("frames").get<double>(), 0.9 * kTrackFramesHz * kCairndRunS) << tracks.dump(2);
+  EXPECT_GT(tracks.at("samples").get<double>(), 0.9 * 100 * kCairndRunS) << tracks.dump(2);
+  EXPECT_EQ(tracks.at("decode_errors").get<int>(), 0) << tracks.dump(2);
+  EXPECT_TRUE(tracks.at("all_operational").get<bool>()) << tracks.dump(2);
   // Decoded measurement rates of the serial devices, first to last sample.
   const std::map<std::string, double> serial_rates{{"imu", 400.0}, {"radar", 10.0}};
   for (const auto& [name, rate] : serial_rates) {

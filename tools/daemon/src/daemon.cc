@@ -401,7 +401,8 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
         break;
       }
       case DecoderKind::kXsens: {
-        auto stage = std::make_unique<XsensStage>(s, q, *p.pools[i], new_imu_output(), back_pressure, p.stop_sources);
+        auto stage = std::make_unique<XsensStage>(s, q, *p.pools[i], new_imu_output(), back_pressure, p.stop_sources,
+                                                  &p.counters[i]->frames);
         p.xsens_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;
@@ -428,7 +429,8 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
             }));
         p.measurement_sink->add_radar(s.name, *p.radar_queues.back());
         auto stage =
-            std::make_unique<TiMmwaveRadarStage>(s, q, *p.pools[i], *p.radar_queues.back(), back_pressure, p.stop_sources);
+            std::make_unique<TiMmwaveRadarStage>(s, q, *p.pools[i], *p.radar_queues.back(), back_pressure,
+                                                 p.stop_sources, &p.counters[i]->frames);
         p.radar_stages.push_back({name, stage.get()});
         thread->set_stage(std::move(stage));
         break;
@@ -523,7 +525,10 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
         {"bytes", c.bytes.load()},
         {"truncated", c.truncated.load()},
         {"receive_errors", c.receive_errors.load()},
-        {"pool_exhausted", c.pool_exhausted.load()}};
+        {"pool_exhausted", c.pool_exhausted.load()},
+        {"frames", c.frames.load()},
+        {"malformed", c.malformed.load()},
+        {"reopen_attempts", c.reopen_attempts.load()}};
   }
   const auto reasons_json = [](const std::map<std::string, std::uint64_t>& reasons) {
     nlohmann::json r = nlohmann::json::object();

@@ -4,6 +4,7 @@
 
 #include "cairn/core/logging.h"
 #include "cairn/daemon/camera_gpio_sources.h"
+#include "cairn/daemon/candump_stream_source.h"
 #include "cairn/daemon/realtime.h"
 #include "cairn/drivers/transport/can_socket.h"
 #include "cairn/drivers/transport/serial_port.h"
@@ -251,6 +252,9 @@ std::unique_ptr<DeviceSource> open_device_source(const SourceOptions& options, s
     case TransportKind::kSerial:
       return std::make_unique<SerialDeviceSource>(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kCan:
+      if (options.can.is_candump_stream()) {
+        return make_candump_stream_source(options, std::move(stream_ids), fanout, counters, realtime_priority);
+      }
       return std::make_unique<CanDeviceSource>(options, std::move(stream_ids), fanout, counters, realtime_priority);
     case TransportKind::kV4l2:
       return make_v4l2_device_source(options, std::move(stream_ids), fanout, counters, realtime_priority);

@@ -18,7 +18,7 @@ HealthMonitor::HealthMonitor(const RobotProfile& profile, std::vector<const Sour
       queues_(std::move(queues)),
       started_(started),
       last_sample_(started),
-      last_packets_(sources_.size(), 0) {}
+      last_counts_(sources_.size(), 0) {}
 
 HealthSnapshot HealthMonitor::sample(Time now) {
   HealthSnapshot h;
@@ -32,6 +32,7 @@ HealthSnapshot HealthMonitor::sample(Time now) {
     s.critical = options.critical;
     s.monitored = options.expected_rate_hz > 0.0;
     s.packets = c.packets.load(std::memory_order_relaxed);
+    s.frames = c.frames.load(std::memory_order_relaxed);
     s.bytes = c.bytes.load(std::memory_order_relaxed);
     s.receive_errors = c.receive_errors.load(std::memory_order_relaxed);
     s.truncated = c.truncated.load(std::memory_order_relaxed);
@@ -39,8 +40,9 @@ HealthSnapshot HealthMonitor::sample(Time now) {
     const std::int64_t last_ns = c.last_packet_ns.load(std::memory_order_relaxed);
     const Time last = last_ns == INT64_MIN ? started_ : Time::from_ns(last_ns);
     s.silence_s = (now - last).to_seconds();
-    s.rate_hz = static_cast<double>(s.packets - last_packets_[i]) / period_s;
-    last_packets_[i] = s.packets;
+    const std::uint64_t count = options.transport == TransportKind::kSerial ? s.frames : s.packets;
+    s.rate_hz = static_cast<double>(count - last_counts_[i]) / period_s;
+    last_counts_[i] = count;
     if (s.monitored) {
       const double allowed_s =
           std::max(profile_.health.min_silence_s, profile_.health.liveness_factor / options.expected_rate_hz);
@@ -98,7 +100,7 @@ nlohmann::json HealthSnapshot::to_json() const {
   j["all_threads_alive"] = all_threads_alive;
   for (const SourceHealth& s : sources) {
     j["sources"].push_back({{"name", s.name}, {"alive", s.alive}, {"monitored", s.monitored},
-                            {"silence_s", s.silence_s}, {"rate_hz", s.rate_hz}, {"packets", s.packets},
+                            {"silence_s", s.silence_s}, {"rate_hz", s.rate_hz}, {"packets", s.packets}, {"frames", s.frames},
                             {"bytes", s.bytes}, {"receive_errors", s.receive_errors}, {"truncated", s.truncated},
                             {"pool_exhausted", s.pool_exhausted}});
   }

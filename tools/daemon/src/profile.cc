@@ -189,8 +189,29 @@ SerialTransportOptions read_serial(ConfigMap map) {
   return serial;
 }
 
-CanTransportOptions read_can(ConfigMap map) {
+CanTransportOptions read_can(ConfigMap map, const std::string& source_name) {
   CanTransportOptions can;
+  constexpr const char* kCanChoice =
+      "exactly one of: interface: can0 (SocketCAN) or candump_stream: /run/cairn/tracks.candump";
+  const bool has_interface = map.has("interface");
+  const bool has_stream = map.has("candump_stream");
+  if (has_interface && has_stream) {
+    const ConfigMark a = map.key_mark("interface");
+    const ConfigMark b = map.key_mark("candump_stream");
+    const bool stream_later = std::pair(b.line, b.column) > std::pair(a.line, a.column);
+    throw ConfigError(stream_later ? b : a,
+                      "source " + quote(source_name) + " (" + map.path() + ") has both 'interface' and 'candump_stream'",
+                      kCanChoice);
+  }
+  if (!has_interface && !has_stream) {
+    map.fail("source " + quote(source_name) + " (" + map.path() + ") has neither 'interface' nor 'candump_stream'",
+             kCanChoice);
+  }
+  can.fd_frames = map.optional<bool>("fd_frames", can.fd_frames);
+  if (has_stream) {
+    can.candump_stream_path = read_absolute_path(map, "candump_stream", "/run/cairn/tracks.candump");
+    return can;
+  }
   can.interface_name = map.required<std::string>("interface");
   const bool valid = !can.interface_name.empty() && can.interface_name.size() <= 15 &&
                      std::all_of(can.interface_name.begin(), can.interface_name.end(), [](char c) {
@@ -201,7 +222,6 @@ CanTransportOptions read_can(ConfigMap map) {
     map.fail_at("interface", "bad network interface name " + quote(can.interface_name),
                 "a Linux interface name of 1 to 15 characters such as can0 or vcan0");
   }
-  can.fd_frames = map.optional<bool>("fd_frames", can.fd_frames);
   return can;
 }
 
@@ -357,7 +377,7 @@ SourceOptions read_source(ConfigMap& map, SourceNodes& nodes) {
   switch (source.transport) {
     case TransportKind::kUdp: source.udp = read_udp(map.required_map("udp"), source.device, nodes.streams); break;
     case TransportKind::kSerial: source.serial = read_serial(map.required_map("serial")); break;
-    case TransportKind::kCan: source.can = read_can(map.required_map("can")); break;
+    case TransportKind::kCan: source.can = read_can(map.required_map("can"), source.name); break;
     case TransportKind::kV4l2: source.v4l2 = read_v4l2(map.required_map("v4l2")); break;
     case TransportKind::kGpio: source.gpio = read_gpio(map.required_map("gpio")); break;
     case TransportKind::kReplayOnly:

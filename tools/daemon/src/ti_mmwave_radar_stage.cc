@@ -26,8 +26,9 @@ const char* to_string(RadarErrorReason reason) {
 
 struct TiMmwaveRadarStage::Impl {
   Impl(const SourceOptions& source, BoundedQueue& in, PacketPool& p, MeasurementQueue<Stamped<RadarDetections>>& out,
-       bool bp, const std::atomic<bool>& st)
-      : input(in), pool(p), output(out), back_pressure(bp), stop(st), parser(stream_options(source)) {}
+       bool bp, const std::atomic<bool>& st, std::atomic<std::uint64_t>* fd)
+      : input(in), pool(p), output(out), back_pressure(bp), stop(st), frames_decoded(fd),
+        parser(stream_options(source)) {}
 
   void process(const PacketSlot& slot) {
     chunks.fetch_add(1, std::memory_order_relaxed);
@@ -35,6 +36,7 @@ struct TiMmwaveRadarStage::Impl {
     parser.push(std::span<const std::byte>(slot.data, slot.size), slot.receive_time);
     while (const drivers::TiMmwaveFrame* frame = parser.next()) {
       frames.fetch_add(1, std::memory_order_relaxed);
+      if (frames_decoded != nullptr) frames_decoded->fetch_add(1, std::memory_order_relaxed);
       detections.fetch_add(frame->detections.detections.size(), std::memory_order_relaxed);
       const Stamped<RadarDetections> stamped{frame->detections, frame->detections.receive_time, false};
       if (!output.publish(stamped, back_pressure, stop)) lost.fetch_add(1, std::memory_order_relaxed);
@@ -56,6 +58,7 @@ struct TiMmwaveRadarStage::Impl {
   MeasurementQueue<Stamped<RadarDetections>>& output;
   bool back_pressure;
   const std::atomic<bool>& stop;
+  std::atomic<std::uint64_t>* frames_decoded;
   drivers::TiMmwaveStreamParser parser;
   std::array<std::uint64_t, kRadarErrorReasonCount> seen{};
 
@@ -72,8 +75,8 @@ struct TiMmwaveRadarStage::Impl {
 
 TiMmwaveRadarStage::TiMmwaveRadarStage(const SourceOptions& source, BoundedQueue& input, PacketPool& pool,
                                        MeasurementQueue<Stamped<RadarDetections>>& output, bool back_pressure,
-                                       const std::atomic<bool>& stop)
-    : impl_(std::make_unique<Impl>(source, input, pool, output, back_pressure, stop)) {}
+                                       const std::atomic<bool>& stop, std::atomic<std::uint64_t>* frames_decoded)
+    : impl_(std::make_unique<Impl>(source, input, pool, output, back_pressure, stop, frames_decoded)) {}
 
 TiMmwaveRadarStage::~TiMmwaveRadarStage() = default;
 

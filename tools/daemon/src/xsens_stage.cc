@@ -38,8 +38,8 @@ XsensErrorReason reason_of(drivers::XbusRejectReason r) {
 
 struct XsensStage::Impl final : drivers::XbusFrameSink {
   Impl(BoundedQueue& in, PacketPool& p, MeasurementQueue<Stamped<ImuSample>>& out, bool bp,
-       const std::atomic<bool>& st)
-      : input(in), pool(p), output(out), back_pressure(bp), stop(st) {}
+       const std::atomic<bool>& st, std::atomic<std::uint64_t>* fd)
+      : input(in), pool(p), output(out), back_pressure(bp), stop(st), frames_decoded(fd) {}
 
   void on_frame(const drivers::XbusFrame& frame) override {
     frames.fetch_add(1, std::memory_order_relaxed);
@@ -52,6 +52,7 @@ struct XsensStage::Impl final : drivers::XbusFrameSink {
       return;
     }
     mtdata2.fetch_add(1, std::memory_order_relaxed);
+    if (frames_decoded != nullptr) frames_decoded->fetch_add(1, std::memory_order_relaxed);
     const drivers::XsensMtData2Report report = drivers::decode_xsens_mtdata2(frame.payload, message);
     if (report.truncated) errors.count(XsensErrorReason::kMtData2Truncated);
     if (report.bad_size_packets > 0) errors.count(XsensErrorReason::kMtData2BadSize, report.bad_size_packets);
@@ -89,6 +90,7 @@ struct XsensStage::Impl final : drivers::XbusFrameSink {
   MeasurementQueue<Stamped<ImuSample>>& output;
   bool back_pressure;
   const std::atomic<bool>& stop;
+  std::atomic<std::uint64_t>* frames_decoded;
   drivers::XbusFrameParser parser;
   drivers::XsensSampleTimeUnwrapper unwrapper;
   drivers::XsensMtData2 message;
@@ -110,8 +112,9 @@ struct XsensStage::Impl final : drivers::XbusFrameSink {
 };
 
 XsensStage::XsensStage(const SourceOptions& /*source*/, BoundedQueue& input, PacketPool& pool,
-                       MeasurementQueue<Stamped<ImuSample>>& output, bool back_pressure, const std::atomic<bool>& stop)
-    : impl_(std::make_unique<Impl>(input, pool, output, back_pressure, stop)) {}
+                       MeasurementQueue<Stamped<ImuSample>>& output, bool back_pressure, const std::atomic<bool>& stop,
+                       std::atomic<std::uint64_t>* frames_decoded)
+    : impl_(std::make_unique<Impl>(input, pool, output, back_pressure, stop, frames_decoded)) {}
 
 XsensStage::~XsensStage() = default;
 

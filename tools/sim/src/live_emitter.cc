@@ -15,6 +15,8 @@
 #include <system_error>
 
 #include "cairn/core/logging.h"
+#include "cairn/drivers/can/can_frame.h"
+#include "cairn/drivers/can/candump_log.h"
 #include "cairn/drivers/xsens/xsens_frame_parser.h"
 #include "cairn/drivers/xsens/xsens_output_configuration.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
@@ -51,6 +53,9 @@ struct LiveEmitter::Pty final : drivers::XbusFrameSink {
   int master = -1;
   int slave_hold = -1;  // kept open so the pty never hangs up between cairnd runs
   bool xsens = false;
+  bool candump = false;     // CAN frames as `candump -L` lines
+  std::string line;         // candump: the line being written
+  std::string unwritten;    // candump: the tail of a line the pty had no room for
   bool config_mode = false;
   std::uint64_t commands = 0;
   drivers::XbusFrameParser parser;
@@ -109,6 +114,39 @@ struct LiveEmitter::Pty final : drivers::XbusFrameSink {
   }
 };
 
+// A raw-mode pty whose slave is published as a symlink at `link_path` (profile key `key`); an existing
+// symlink there is replaced, any other file is an error.
+std::unique_ptr<LiveEmitter::Pty> LiveEmitter::open_pty(const std::string& source_name, const std::string& link_path,
+                                                        const char* key) {
+  auto p = std::make_unique<Pty>();
+  p->source = source_name;
+  p->master = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (p->master < 0) throw_errno("posix_openpt for " + source_name);
+  if (::grantpt(p->master) != 0 || ::unlockpt(p->master) != 0) throw_errno("grantpt/unlockpt for " + source_name);
+  char name[128];
+  if (::ptsname_r(p->master, name, sizeof(name)) != 0) throw_errno("ptsname for " + source_name);
+  p->slave_path = name;
+  p->slave_hold = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (p->slave_hold < 0) throw_errno("open " + p->slave_path);
+  // Raw line discipline from the start: no echo of cairnd's commands, no CR/LF mapping.
+  termios tio{};
+  if (::tcgetattr(p->slave_hold, &tio) != 0) throw_errno("tcgetattr " + p->slave_path);
+  ::cfmakeraw(&tio);
+  if (::tcsetattr(p->slave_hold, TCSANOW, &tio) != 0) throw_errno("tcsetattr " + p->slave_path);
+  const fs::path link = link_path;
+  if (link.empty()) throw std::runtime_error("source '" + source_name + "' has no " + key);
+  const fs::file_status st = fs::symlink_status(link);
+  if (fs::exists(st) && !fs::is_symlink(st)) {
+    throw std::runtime_error("source '" + source_name + "': " + link.string() +
+                             " exists and is not a symlink; not replacing it with the simulator's pty");
+  }
+  if (fs::is_symlink(st)) fs::remove(link);
+  if (link.has_parent_path()) fs::create_directories(link.parent_path());
+  fs::create_symlink(p->slave_path, link);
+  p->link = link;
+  return p;
+}
+
 LiveEmitter::LiveEmitter(const daemon::RobotProfile& profile, const daemon::RawStreamTable& streams, Time sim_start,
                          const std::atomic<bool>& stop)
     : streams_(streams), sim_start_(sim_start), stop_(stop) {
@@ -134,37 +172,19 @@ LiveEmitter::LiveEmitter(const daemon::RobotProfile& profile, const daemon::RawS
         break;
       }
       case daemon::TransportKind::kSerial: {
-        auto p = std::make_unique<Pty>();
-        p->source = source.name;
+        auto p = open_pty(source.name, source.serial.device_path, "serial.device_path");
         p->xsens = source.device == daemon::DeviceKind::kXsensMti;
-        p->master = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-        if (p->master < 0) throw_errno("posix_openpt for " + source.name);
-        if (::grantpt(p->master) != 0 || ::unlockpt(p->master) != 0) throw_errno("grantpt/unlockpt for " + source.name);
-        char name[128];
-        if (::ptsname_r(p->master, name, sizeof(name)) != 0) throw_errno("ptsname for " + source.name);
-        p->slave_path = name;
-        p->slave_hold = ::open(name, O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-        if (p->slave_hold < 0) throw_errno("open " + p->slave_path);
-        // Raw line discipline from the start: no echo of cairnd's commands, no CR/LF mapping.
-        termios tio{};
-        if (::tcgetattr(p->slave_hold, &tio) != 0) throw_errno("tcgetattr " + p->slave_path);
-        ::cfmakeraw(&tio);
-        if (::tcsetattr(p->slave_hold, TCSANOW, &tio) != 0) throw_errno("tcsetattr " + p->slave_path);
-        const fs::path link = source.serial.device_path;
-        if (link.empty()) throw std::runtime_error("source '" + source.name + "' has no serial.device_path");
-        const fs::file_status st = fs::symlink_status(link);
-        if (fs::exists(st) && !fs::is_symlink(st)) {
-          throw std::runtime_error("source '" + source.name + "': " + link.string() +
-                                   " exists and is not a symlink; not replacing it with the simulator's pty");
-        }
-        if (fs::is_symlink(st)) fs::remove(link);
-        if (link.has_parent_path()) fs::create_directories(link.parent_path());
-        fs::create_symlink(p->slave_path, link);
-        p->link = link;
         pty_[s.id] = std::move(p);
         break;
       }
       case daemon::TransportKind::kCan:
+        if (source.can.is_candump_stream()) {
+          auto p = open_pty(source.name, source.can.candump_stream_path, "can.candump_stream");
+          p->candump = true;
+          p->line.reserve(256);
+          pty_[s.id] = std::move(p);
+          break;
+        }
         not_live_[s.id] = true;
         logger("sim")->warn("source '{}' (CAN {}) is not emitted live: no SocketCAN transport without a vcan "
                             "interface; record it with --record instead",
@@ -246,10 +266,51 @@ bool LiveEmitter::emit(Time receive_time, std::uint16_t stream_id, std::span<con
     ++stats_.not_emitted;
     return true;
   }
+  if (p.candump) {
+    write_candump_line(p, bytes);
+    return true;
+  }
   const ssize_t written = ::write(p.master, bytes.data(), bytes.size());
   if (written == static_cast<ssize_t>(bytes.size())) ++stats_.sent;
   else ++stats_.dropped;
   return true;
+}
+
+// One CAN frame as one `candump -L` line stamped with the wall clock, as candump on the robot would
+// print it. A line is never split by a full pty: a tail the pty had no room for goes out before the
+// next line, and while one is pending new frames are dropped (counted), like an overrun gateway.
+void LiveEmitter::write_candump_line(Pty& p, std::span<const std::byte> wire) {
+  if (!p.unwritten.empty()) {
+    const ssize_t n = ::write(p.master, p.unwritten.data(), p.unwritten.size());
+    if (n > 0) p.unwritten.erase(0, static_cast<std::size_t>(n));
+    if (!p.unwritten.empty()) {
+      ++stats_.dropped;
+      return;
+    }
+  }
+  const auto frame = drivers::decode_wire_frame(wire);
+  drivers::CandumpRecord record;
+  record.timestamp = realtime_now();
+  record.interface = "can0";
+  p.line.clear();
+  if (!frame) {
+    ++stats_.dropped;
+    return;
+  }
+  record.frame = *frame;
+  if (!drivers::append_candump_line(record, p.line)) {
+    ++stats_.dropped;
+    return;
+  }
+  const ssize_t n = ::write(p.master, p.line.data(), p.line.size());
+  if (n == static_cast<ssize_t>(p.line.size())) {
+    ++stats_.sent;
+  } else if (n > 0) {
+    p.unwritten.assign(p.line, static_cast<std::size_t>(n), std::string::npos);
+    ++stats_.sent;
+  } else {
+    ++stats_.dropped;
+  }
 }
 
 }  // namespace cairn::sim

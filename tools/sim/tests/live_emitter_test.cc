@@ -1,6 +1,7 @@
 // LiveEmitter (cairn-sim --live): datagrams reach a loopback receiver at their due time, the Xsens pty
 // behind the profile's device_path is configured by cairnd's own XsensConfigurator (as at cairnd
-// start-up) and rejects an unsupported rate, stop ends the wait, and the symlinks are managed safely.
+// start-up) and rejects an unsupported rate, stop ends the wait, the symlinks are managed safely, and
+// CAN frames of a can.candump_stream source go out as `candump -L` lines on a pty.
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -8,6 +9,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -21,6 +24,9 @@
 #include "cairn/daemon/device_source.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/raw_stream_table.h"
+#include "cairn/drivers/can/can_frame.h"
+#include "cairn/drivers/can/candump_log.h"
+#include "cairn/drivers/transport/byte_stream_reader.h"
 #include "cairn/drivers/transport/serial_port.h"
 #include "cairn/drivers/xsens/xsens_configurator.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
@@ -61,7 +67,11 @@ struct Fixture {
   daemon::RobotProfile profile;
   std::unique_ptr<daemon::RawStreamTable> streams;
 
-  explicit Fixture(const std::string& name) : dir(fs::temp_directory_path() / ("cairn-live-emitter-" + name)) {
+  // tracks_candump: the tracks read a candump stream at dir/dev/tracks instead of SocketCAN vcan0.
+  explicit Fixture(const std::string& name, bool tracks_candump = false)
+      : dir(fs::temp_directory_path() / ("cairn-live-emitter-" + name)) {
+    const std::string can =
+        tracks_candump ? "{candump_stream: " + (dir / "dev/tracks").string() + "}" : std::string("{interface: vcan0}");
     fs::remove_all(dir);
     fs::create_directories(dir);
     std::ofstream(dir / "p.yaml") << "description: live emitter test\n"
@@ -78,7 +88,8 @@ struct Fixture {
                                   << ", baud_rate: 921600}\n    expected_rate_hz: 100\n"
                                      "  - name: tracks\n"
                                      "    device: canopen_track_encoders\n"
-                                     "    can: {interface: vcan0}\n    expected_rate_hz: 200\n";
+                                     "    can: "
+                                  << can << "\n    expected_rate_hz: 200\n";
     profile = daemon::load_robot_profile(dir / "p.yaml");
     streams = std::make_unique<daemon::RawStreamTable>(profile);
   }
@@ -192,6 +203,40 @@ TEST(LiveEmitter, ReplacesAStaleSymlinkRemovesItAtTheEndAndNeverReplacesAFile) {
   std::ofstream(link) << "a real file";
   EXPECT_THROW(LiveEmitter(f.profile, *f.streams, kSimStart, stop), std::runtime_error);
   EXPECT_TRUE(fs::is_regular_file(link));
+}
+
+TEST(LiveEmitter, CandumpStreamSourceGetsEachCanFrameAsOneWallClockStampedLine) {
+  Fixture f("candump", true);
+  std::atomic<bool> stop{false};
+  LiveEmitter emitter(f.profile, *f.streams, kSimStart, stop);
+  drivers::ByteStreamReader reader(drivers::ByteStreamReaderOptions{(f.dir / "dev/tracks").string()});
+  emitter.start();
+  drivers::CanFrame tpdo;
+  tpdo.id = 0x181;
+  tpdo.len = 8;
+  tpdo.data = {0xE8, 0x03, 0, 0, 0xF4, 0x01, 0, 0};
+  std::array<std::byte, 16> wire{};
+  const auto size = drivers::encode_wire_frame(tpdo, wire);
+  ASSERT_TRUE(size.ok() && *size == 16U);
+  const Time wall_before = realtime_now();
+  ASSERT_TRUE(emitter.emit(kSimStart + Duration::milliseconds(10), f.stream("/tracks/data"), wire));
+  ASSERT_TRUE(emitter.emit(kSimStart + Duration::milliseconds(20), f.stream("/tracks/data"), wire));
+  EXPECT_EQ(emitter.stats().sent, 2U);
+  EXPECT_EQ(emitter.stats().not_emitted, 0U);
+
+  std::string text;
+  std::array<std::byte, 256> buffer{};
+  for (int i = 0; i < 20 && std::count(text.begin(), text.end(), '\n') < 2; ++i) {
+    const drivers::ReceiveResult r = reader.read(buffer, Duration::milliseconds(50));
+    if (r.ok()) text.append(reinterpret_cast<const char*>(buffer.data()), r.bytes);
+  }
+  const std::string first = text.substr(0, text.find('\n'));
+  EXPECT_TRUE(first.ends_with(" can0 181#E8030000F4010000")) << text;
+  const auto parsed = drivers::parse_candump_line(first, 1);
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  EXPECT_EQ(parsed->record.frame, tpdo);
+  EXPECT_NEAR((parsed->record.timestamp - wall_before).to_seconds(), 0.0, 1.0) << "not the wall clock: " << first;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2) << text;
 }
 
 }  // namespace

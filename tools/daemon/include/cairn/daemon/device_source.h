@@ -22,15 +22,22 @@
 
 namespace cairn::daemon {
 
-// Per-source counters, written by the thread that feeds the source (live or replay), read by the
-// health monitor.
+// Per-source counters, written by the thread that feeds the source (live or replay) — `frames` by the
+// source's decoder stage — and read by the health monitor.
 struct SourceCounters {
-  std::atomic<std::uint64_t> packets{0};
+  std::atomic<std::uint64_t> packets{0};  // slots delivered: datagrams, CAN frames, serial read() chunks
   std::atomic<std::uint64_t> bytes{0};
   std::atomic<std::uint64_t> truncated{0};      // larger than a slot / the receive buffer
   std::atomic<std::uint64_t> receive_errors{0};
   std::atomic<std::uint64_t> pool_exhausted{0};  // no free slot: packet dropped at the source
   std::atomic<std::int64_t> last_packet_ns{INT64_MIN};  // host monotonic arrival of the last packet
+  // Serial sources: device frames their decoder stage found in the chunks (Xsens MTData2 messages, TI
+  // radar frames); the health monitor's rate counts these, since a chunk is not a frame.
+  std::atomic<std::uint64_t> frames{0};
+  // CAN candump streams: lines that gave no frame (malformed, overlong, CAN FD without fd_frames).
+  std::atomic<std::uint64_t> malformed{0};
+  // Stream transports that reopen their path (candump stream): attempts after the writer went away.
+  std::atomic<std::uint64_t> reopen_attempts{0};
 };
 
 class DeviceSource {
@@ -64,7 +71,8 @@ class DeviceSource {
 };
 
 // Throws std::runtime_error naming the source and device when the transport cannot be opened, or when
-// this build has no transport of that kind yet. CAN: "source 'x': SocketCAN not available: <reason>".
+// this build has no transport of that kind yet. CAN: "source 'x': SocketCAN not available: <reason>";
+// with can.candump_stream: "source 'x': candump stream <path>: <reason>" (candump_stream_source.h).
 // A live xsens_mti source with xsens.imu_rate_hz > 0 is configured (configure_xsens) before its
 // reader thread exists; a failed handshake throws like an unopenable device. Replay never configures.
 std::unique_ptr<DeviceSource> open_device_source(const SourceOptions& options, std::vector<std::uint16_t> stream_ids,

@@ -25,8 +25,12 @@ struct SourceHealth {
   bool alive = true;
   bool critical = true;
   double silence_s = 0.0;  // since the last packet (or since start when none arrived)
-  double rate_hz = 0.0;    // measured over the last period
+  // Measured over the last period, in the unit expected_rate_hz is given in: packets (datagrams, CAN
+  // frames, V4L2 frames, GPIO edges) for most transports; for serial sources the frames their decoder
+  // stage found (SourceCounters::frames), since a read() chunk may hold part of a frame or several.
+  double rate_hz = 0.0;
   std::uint64_t packets = 0;
+  std::uint64_t frames = 0;  // serial sources: decoded frames (see rate_hz)
   std::uint64_t bytes = 0;
   std::uint64_t receive_errors = 0;
   std::uint64_t truncated = 0;
@@ -78,7 +82,7 @@ class HealthMonitor {
   std::vector<const BoundedQueue*> queues_;
   Time started_;
   Time last_sample_;
-  std::vector<std::uint64_t> last_packets_;
+  std::vector<std::uint64_t> last_counts_;  // packets or frames (see SourceHealth::rate_hz) at the last sample
   ProcessStatsSampler process_;
 };
 

@@ -61,9 +61,14 @@ struct SerialTransportOptions {
   std::uint32_t read_chunk_bytes = 4096;
 };
 
+// Exactly one of interface (SocketCAN) and candump_stream (a `candump -L` line stream read from a
+// FIFO, pty or character device); both deliver the same wire frames to the decoder.
 struct CanTransportOptions {
-  std::string interface_name;  // can0, vcan0
+  std::string interface_name;       // can.interface: can0, vcan0; empty with candump_stream
+  std::string candump_stream_path;  // can.candump_stream: /run/cairn/tracks.candump; empty with interface
   bool fd_frames = false;
+
+  bool is_candump_stream() const { return !candump_stream_path.empty(); }
 };
 
 struct V4l2TransportOptions {

@@ -34,9 +34,11 @@ struct RadarStageStats {
 
 class TiMmwaveRadarStage : public Stage {
  public:
+  // `frames_decoded` (optional, e.g. SourceCounters::frames): incremented per frame the parser
+  // delivers, for the health monitor's rate of this serial source.
   TiMmwaveRadarStage(const SourceOptions& source, BoundedQueue& input, PacketPool& pool,
                      MeasurementQueue<Stamped<RadarDetections>>& output, bool back_pressure,
-                     const std::atomic<bool>& stop);
+                     const std::atomic<bool>& stop, std::atomic<std::uint64_t>* frames_decoded = nullptr);
   ~TiMmwaveRadarStage() override;
 
   bool poll_once(StageMetrics& metrics) override;

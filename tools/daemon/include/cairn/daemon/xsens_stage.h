@@ -55,8 +55,11 @@ struct XsensStageStats {
 
 class XsensStage : public Stage {
  public:
+  // `frames_decoded` (optional, e.g. SourceCounters::frames): incremented per MTData2 message, for the
+  // health monitor's rate of this serial source.
   XsensStage(const SourceOptions& source, BoundedQueue& input, PacketPool& pool,
-             MeasurementQueue<Stamped<ImuSample>>& output, bool back_pressure, const std::atomic<bool>& stop);
+             MeasurementQueue<Stamped<ImuSample>>& output, bool back_pressure, const std::atomic<bool>& stop,
+             std::atomic<std::uint64_t>* frames_decoded = nullptr);
   ~XsensStage() override;
 
   bool poll_once(StageMetrics& metrics) override;

@@ -10,8 +10,12 @@
 //     there is replaced; any other file there is an error (never overwrite a real device node).
 //     An xsens_mti pty answers cairnd's start-up configuration (GoToConfig / SetOutputConfiguration /
 //     GoToMeasurement, protocols.md §3.6) like an MTi-100 and sends no MTData2 while in config mode.
-//   * CAN sources: not emitted (no SocketCAN transport without a vcan interface); one log line names
-//     them.
+//   * CAN sources with can.candump_stream: a pty per source like a serial one, symlinked at the
+//     candump_stream path, carrying one `candump -L` line per frame ("(1700000000.123456) can0
+//     181#...", wall-clock stamp at sending) — what `candump -L can0` on the robot would print. A line
+//     is never split by a full pty (its tail goes first; new frames are dropped meanwhile, counted).
+//   * CAN sources with can.interface: not emitted (no SocketCAN transport without a vcan interface);
+//     one log line names them.
 // Host time of simulated time t: host_start + (t − sim_start), host_start = monotonic time when the
 // emitter was started (start()). A message the loop is late for goes out at once (lateness counted).
 //
@@ -37,7 +41,7 @@ namespace cairn::sim {
 struct LiveStats {
   std::uint64_t sent = 0;                 // messages written completely
   std::uint64_t dropped = 0;              // pty full, send error or partial write
-  std::uint64_t not_emitted = 0;          // messages of streams without a live transport (CAN)
+  std::uint64_t not_emitted = 0;          // messages of streams without a live transport (SocketCAN, GPIO)
   std::uint64_t late = 0;                 // sent more than 1 ms after their due time
   double max_lateness_s = 0.0;
   std::uint64_t xsens_commands = 0;       // configuration commands answered
@@ -69,14 +73,16 @@ class LiveEmitter {
   // Waits until `until` (monotonic) or stop; serves pty input meanwhile.
   bool wait_until(Time until);
   void serve_pty_input();
+  static std::unique_ptr<Pty> open_pty(const std::string& source_name, const std::string& link_path, const char* key);
+  void write_candump_line(Pty& p, std::span<const std::byte> wire);
 
   const daemon::RawStreamTable& streams_;
   Time sim_start_;
   Time host_start_;
   const std::atomic<bool>& stop_;
   std::vector<std::unique_ptr<Udp>> udp_;  // indexed by stream id (null: not UDP)
-  std::vector<std::unique_ptr<Pty>> pty_;  // indexed by stream id (null: not serial)
-  std::vector<bool> not_live_;             // CAN streams
+  std::vector<std::unique_ptr<Pty>> pty_;  // indexed by stream id (null: neither serial nor candump)
+  std::vector<bool> not_live_;             // SocketCAN and other streams without a live transport
   LiveStats stats_;
 };
 
