@@ -21,6 +21,7 @@
 #include "cairn/core/logging.h"
 #include "cairn/core/wake_signal.h"
 #include "cairn/daemon/point_cloud2_layout.h"
+#include "cairn/daemon/shared_memory_supervisor.h"
 #include "cairn/idl/dds/participant.h"
 #include "cairn/idl/dds/qos.h"
 #include "cairn/idl/dds/reader.h"
@@ -166,7 +167,10 @@ struct DdsOutlet::Impl {
   std::string base_frame;
   std::vector<std::pair<std::string, Rigid3d>> mounts;  // frame -> T_base_frame
 
+  // Declared before the participant: a RouDi started for it outlives it.
+  std::unique_ptr<SharedMemorySupervisor> shared_memory;  // dds.shared_memory; null when off
   dds::Participant participant;
+  Time next_shared_memory_poll;
   std::optional<dds::Topic> tf_static_topic, points_topic, map_topic, status_topic, command_topic, ack_topic;
   std::optional<dds::Topic> odom_topic, imu_topic, tf_topic, lidar_odom_topic, path_topic, grid_topic;
   std::optional<dds::Writer> tf_static_writer, points_writer, map_writer, status_writer, ack_writer;
@@ -239,15 +243,51 @@ struct DdsOutlet::Impl {
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
+namespace {
+// Cyclone's SharedMemory group (ddsi_cfgelems.h in 0.10), appended to the profile's configuration: the
+// config string takes several comma-separated parts, later ones adding to earlier ones.
+constexpr const char* kSharedMemoryConfig =
+    "<CycloneDDS><Domain Id=\"any\"><SharedMemory><Enable>true</Enable><LogLevel>warn</LogLevel>"
+    "</SharedMemory></Domain></CycloneDDS>";
+
+// The profile's Cyclone configuration; with `shared_memory`, plus the SharedMemory part. Without a
+// config_file that is CYCLONEDDS_URI's, which an explicit configuration would otherwise replace.
+dds::ParticipantOptions participant_options(const DdsOptions& o, bool shared_memory) {
+  std::string config;
+  if (!o.config_file.empty()) {
+    config = "file://" + std::filesystem::absolute(o.config_file).string();
+  } else if (shared_memory) {
+    if (const char* uri = std::getenv("CYCLONEDDS_URI")) config = uri;
+  }
+  if (shared_memory) config += (config.empty() ? "" : ",") + std::string(kSharedMemoryConfig);
+  return dds::ParticipantOptions{o.domain_id, config, o.enclave};
+}
+
+// Runs before this process has any DDS entity (the probe forks). Null when dds.shared_memory is off.
+std::unique_ptr<SharedMemorySupervisor> start_shared_memory(const DdsOptions& o) {
+  if (!o.shared_memory) return nullptr;
+  SharedMemorySupervisorOptions s;
+  s.roudi_command = o.roudi_command;
+  s.start_timeout = Duration::seconds(o.roudi_start_timeout_s);
+  const dds::ParticipantOptions probe_options = participant_options(o, true);
+  auto supervisor = std::make_unique<SharedMemorySupervisor>(s, [&probe_options] {
+    const dds::Participant probe(probe_options);
+    return true;
+  });
+  if (!supervisor->usable()) {
+    logger("dds")->warn("dds.shared_memory: iceoryx shared memory is off, publishing over UDP only: {}",
+                        supervisor->description());
+  }
+  return supervisor;
+}
+}  // namespace
+
 DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_path)
     : options(profile.dds),
       profile_name(profile.name),
       base_frame(profile.base_frame),
-      participant(dds::ParticipantOptions{profile.dds.domain_id,
-                                          profile.dds.config_file.empty()
-                                              ? std::string()
-                                              : "file://" + std::filesystem::absolute(profile.dds.config_file).string(),
-                                          profile.dds.enclave}) {
+      shared_memory(start_shared_memory(profile.dds)),
+      participant(participant_options(profile.dds, shared_memory && shared_memory->usable())) {
   for (const SourceOptions& s : profile.sources) mounts.emplace_back(s.name, s.T_base_sensor);
   field_names.reserve(std::size(kSweepFields) + std::size(kMapFields));
   sweep_fields = point_fields(kSweepFields, field_names);
@@ -724,6 +764,10 @@ void DdsOutlet::Impl::run() {
     const std::uint32_t epoch = wake.epoch();
     const Time now = monotonic_now();
     metrics.beat(now);
+    if (shared_memory && now >= next_shared_memory_poll) {
+      shared_memory->poll();  // logs once if the RouDi cairnd started has died
+      next_shared_memory_poll = now + Duration::seconds(1.0);
+    }
     if (!publish_pending(now)) wake.wait_for(epoch, kIdleWait);
   }
   // Final values (the last lidar pose and path).
@@ -771,8 +815,12 @@ std::unique_ptr<DdsOutlet::Impl> make_impl(const RobotProfile& profile, std::fil
 
 DdsOutlet::DdsOutlet(const RobotProfile& profile, std::filesystem::path log_path)
     : impl_(make_impl(profile, std::move(log_path))) {
-  logger("dds")->info("DDS outlet on domain {} ({}), topics rt/points{}{}{}{}", profile.dds.domain_id,
+  const SharedMemorySupervisor* shm = impl_->shared_memory.get();
+  logger("dds")->info("DDS outlet on domain {} ({}; {}), topics rt/points{}{}{}{}", profile.dds.domain_id,
                       profile.dds.config_file.empty() ? "Cyclone default config" : profile.dds.config_file.string(),
+                      shm == nullptr  ? std::string("dds.shared_memory off")
+                      : shm->usable() ? "shared memory on, iceoryx via " + shm->description()
+                                      : std::string("dds.shared_memory off: fallback to UDP"),
                       impl_->map_writer ? ", rt/map/points" : "", impl_->status_writer ? ", rt/cairn/status" : "",
                       impl_->command_reader ? ", rt/cairn/command(_ack)" : "",
                       impl_->tf_static_writer ? ", rt/tf_static" : "");

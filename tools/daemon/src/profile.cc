@@ -662,6 +662,13 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     d.cameras = map->optional<bool>("cameras", d.cameras);
     d.camera_max_rate_hz = map->optional<double>("camera_max_rate_hz", d.camera_max_rate_hz, {0.0, 1000.0});
     d.occupancy_grid = map->optional<bool>("occupancy_grid", d.occupancy_grid);
+    d.shared_memory = map->optional<bool>("shared_memory", d.shared_memory);
+    d.roudi_command = map->optional<std::string>("roudi_command", d.roudi_command);
+    if (d.roudi_command.find_first_not_of(" \t") == std::string::npos) {
+      map->fail_at("roudi_command", "roudi_command is an empty command", "a program name or path, then its arguments");
+    }
+    d.roudi_start_timeout_s =
+        map->optional<double>("roudi_start_timeout_s", d.roudi_start_timeout_s, {0.1, 120.0});
   }
 
   root.finish();

@@ -7,7 +7,8 @@
 // are the only threads that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
 // The outlet thread takes the small samples (/odom, /tf, /imu, /odom/lidar, /path, status, commands), the
 // clouds thread the bulk ones (/points, /map/points, /map, cameras), so a small sample never queues
-// behind a multi-MB write.
+// behind a multi-MB write. With dds.shared_memory the participant gets Cyclone's SharedMemory when a
+// SharedMemorySupervisor (shared_memory_supervisor.h) finds or starts a ready RouDi; otherwise UDP only.
 //
 // Topics (ROS names; QoS):
 //   /tf_static          tf2_msgs/TFMessage        RELIABLE, TRANSIENT_LOCAL, depth 1: base_frame -> each

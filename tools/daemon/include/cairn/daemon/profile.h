@@ -228,6 +228,10 @@ struct DdsOptions {
   bool cameras = true;               // rt/camera/<source>/compressed for every v4l2_camera source
   double camera_max_rate_hz = 5.0;   // each camera topic at most this often; 0: every frame
   bool occupancy_grid = true;        // rt/map (2D slice) with every rt/map/points
+  // iceoryx shared memory for same-host subscribers (shared_memory_supervisor.h); UDP stays on for the rest.
+  bool shared_memory = false;               // off by default: needs iox-roudi (Debian package iceoryx)
+  std::string roudi_command = "iox-roudi";  // started when no RouDi runs: program (PATH) and arguments
+  double roudi_start_timeout_s = 5.0;       // RouDi start + SHM probe; past it: UDP only; 0.1..120
 };
 
 struct RobotProfile {
