@@ -57,18 +57,24 @@ realtime:
 
 # The submaps' 0.1 m level takes beams up to 20 m (the 0.3 m level takes all): on the 900 m loops
 # course this cut peak RSS from 1.63 to 1.38 GB and ATE from 1.62 to 0.54 m (docs/BENCHMARKS.md).
-# Indoor courses see few beams beyond it.
+# Indoor courses see few beams beyond it. The gravity term holds each control point's tilt to the
+# wheel-inertial odometry's (accelerometer) up direction: on that course the odometry's height drift fell
+# from 2.0 to 1.5 m RMSE and, with loop closure, the ATE from 0.37 to 0.08 m (weights 200-400 agree;
+# 50-100 leave too much height drift for the z window).
 odometry:
   submap_fine_max_range_m: 20
+  gravity_weight: 200
 
 # Loop closure (cairn map --loop-closure; off in cairnd so the demo replay stays odometry only). The
 # search runs on the submaps' 0.3 m level (truncation 0.9 m): a correct revisit scores 0.15-0.45 with
 # 60-100 % of the points on observed voxels, a partial one up to ~0.7, so the coarse threshold is loose
 # and each accepted match is verified at its final pose (interpolated TSDF): refined matches mostly show
 # an RMS of 0.05-0.18 m, matches whose refinement slid off (kept at the discrete pose) 0.19-0.45 m.
+# The odometry drifts more in height than across outdoors, so the z window is wider than the default.
 loop_closure:
   enabled: false
   search_level: 1
   max_mean_abs_tsdf_m: 0.8
   max_verified_rms_m: 0.2
   min_verified_fraction: 0.3
+  search_window_z_m: 1.5

@@ -103,6 +103,21 @@ struct RelativePoseCost {
   }
 };
 
+// The gravity term: the base frame's up direction against the odometry's (yaw unobserved).
+struct GravityCost {
+  Eigen::Vector3d up_in_local;
+  Eigen::Vector3d up_in_base;  // R_odom_base^T e_z
+  double weight;
+
+  template <typename T>
+  bool operator()(const T* q, T* residual) const {
+    const Eigen::Quaternion<T> rotation(q[3], q[0], q[1], q[2]);
+    const Eigen::Matrix<T, 3, 1> up = rotation.conjugate() * up_in_local.cast<T>();
+    for (int i = 0; i < 3; ++i) residual[i] = T(weight) * (up[i] - T(up_in_base[i]));
+    return true;
+  }
+};
+
 std::uint64_t voxel_key(const Eigen::Vector3f& p, double voxel_m) {
   const auto axis = [&](float v) {
     return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / voxel_m)) & 0x1FFFFF);
@@ -133,7 +148,7 @@ std::vector<std::size_t> filter_points(std::span<const Eigen::Vector3f> points, 
 LidarInertialOdometry::LidarInertialOdometry(const LidarInertialOdometryOptions& options, OdometryPoseFunction odometry)
     : options_(options), odometry_(std::move(odometry)) {
   if (options.control_points_per_sweep < 1 || !(options.odometry_translation_weight >= 0.0) ||
-      !(options.odometry_rotation_weight >= 0.0) || !(options.huber_scale_m >= 0.0) || options.max_iterations < 1 ||
+      !(options.odometry_rotation_weight >= 0.0) || !(options.gravity_weight >= 0.0) || !(options.huber_scale_m >= 0.0) || options.max_iterations < 1 ||
       !(options.registration_voxel_m >= 0.0) || options.max_registration_points == 0 ||
       !(options.insertion_voxel_m >= 0.0) || !(options.min_range_m >= 0.0) || !(options.min_valid_fraction >= 0.0) ||
       options.num_threads < 1) {
@@ -201,7 +216,16 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
   result.time = sweep.end_time;
 
   // Control points: the fixed first one (previous sweep's last), then the free ones, predicted.
-  if (trajectory_.empty()) (void)trajectory_.add(sweep.start_time, to_pose(predict(sweep.start_time)));
+  if (trajectory_.empty()) {
+    const std::optional<Rigid3d> seeded = odometry_ ? odometry_(sweep.start_time) : std::nullopt;
+    if (seeded) up_in_local_ = Eigen::Vector3d::UnitZ();
+    (void)trajectory_.add(sweep.start_time, to_pose(seeded.value_or(predict(sweep.start_time))));
+  } else if (!up_in_local_ && odometry_ && options_.gravity_weight > 0.0) {
+    if (const std::optional<Rigid3d> T_odom_base = odometry_(trajectory_.end_time())) {
+      const Rigid3d T_local_base = to_rigid(trajectory_.control_points().back().pose);
+      up_in_local_ = T_local_base.rotation() * (T_odom_base->rotation().conjugate() * Eigen::Vector3d::UnitZ());
+    }
+  }
   const std::size_t fixed_index = trajectory_.size() - 1;
   const Time t0 = trajectory_.end_time();
   const int free_count = options_.continuous_time ? options_.control_points_per_sweep : 4;
@@ -252,6 +276,16 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
       auto loss = [&]() -> ceres::LossFunction* {
         return options_.huber_scale_m > 0.0 ? new ceres::HuberLoss(options_.huber_scale_m) : nullptr;
       };
+      // The gravity term on a free control point at time t (see the contract at the top).
+      const auto add_gravity = [&](Time t, PoseParameters& p) {
+        if (!(options_.gravity_weight > 0.0) || !up_in_local_) return;
+        const std::optional<Rigid3d> T_odom_base = odometry_(t);
+        if (!T_odom_base) return;
+        const Eigen::Vector3d up_in_base = T_odom_base->rotation().conjugate() * Eigen::Vector3d::UnitZ();
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<GravityCost, 3, 4>(new GravityCost{*up_in_local_, up_in_base, options_.gravity_weight}), nullptr,
+            p.rotation);
+      };
       const Eigen::Quaterniond q_sl = T_submap_local.rotation();
       const Eigen::Vector3d t_sl = T_submap_local.translation();
       std::vector<PoseParameters> parameters;
@@ -279,6 +313,7 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
                                    nullptr, parameters[j].translation, parameters[j].rotation, parameters[j + 1].translation,
                                    parameters[j + 1].rotation);
         }
+        for (std::size_t j = 1; j < parameters.size(); ++j) add_gravity(control[fixed_index + j].time, parameters[j]);
         for (PoseParameters& p : parameters) {
           if (problem.HasParameterBlock(p.rotation)) problem.SetManifold(p.rotation, &quaternion_manifold);
         }
@@ -305,6 +340,7 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
                                      options_.odometry_rotation_weight}),
                                  nullptr, parameters[0].translation, parameters[0].rotation, parameters[1].translation,
                                  parameters[1].rotation);
+        add_gravity(control.back().time, parameters[1]);
         problem.SetManifold(parameters[1].rotation, &quaternion_manifold);
         problem.SetParameterBlockConstant(parameters[0].translation);
         problem.SetParameterBlockConstant(parameters[0].rotation);

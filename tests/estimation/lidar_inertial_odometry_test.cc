@@ -64,9 +64,10 @@ MotionError motion_error(const Rigid3d& estimate_first, const Rigid3d& estimate,
 
 Time sweep_end(int k) { return Time::from_ns((k + 1) * kSweepNs - 1); }
 
-RunResult run(const LidarInertialOdometryOptions& options, int sweeps) {
+RunResult run(const LidarInertialOdometryOptions& options, int sweeps, Rigid3d (*odometry_pose)(Time) = odometry_at,
+              std::vector<Rigid3d>* estimates = nullptr) {
   const cairn::testing::BoxRoom room;
-  LidarInertialOdometry odometry(options, [](Time t) { return std::optional<Rigid3d>(odometry_at(t)); });
+  LidarInertialOdometry odometry(options, [odometry_pose](Time t) { return std::optional<Rigid3d>(odometry_pose(t)); });
   RunResult r;
   Rigid3d first;
   std::vector<double> times;
@@ -82,6 +83,7 @@ RunResult run(const LidarInertialOdometryOptions& options, int sweeps) {
     EXPECT_TRUE(result.ok()) << result.error().message;
     if (!result.ok()) return r;
     times.push_back(result->solve_time_s);
+    if (estimates) estimates->push_back(result->T_local_base);
     if (k == 0) {
       first = result->T_local_base;
       continue;
@@ -120,6 +122,48 @@ TEST(LidarInertialOdometry, ContinuousTimeRegistrationCorrectsDriftingOdometryOn
   EXPECT_LT(lio.final_translation_error_m, 0.3 * odometry.translation_m);
   EXPECT_LT(lio.final_rotation_error_deg, 0.3 * odometry.rotation_deg);
   RecordProperty("median_sweep_time_s", std::to_string(lio.median_sweep_time_s));
+}
+
+// The same odometry, but its tilt wrong by a growing 2 deg/s roll about the world x axis (in the
+// real odometry tilt is the accelerometer's and does not drift; here it does, so that the gravity term
+// and the registration disagree and the weight decides). The angle between two "up" directions.
+Rigid3d tilting_odometry_at(Time t) {
+  const Rigid3d o = odometry_at(t);
+  return Rigid3d(o.translation(), Eigen::Quaterniond(Eigen::AngleAxisd(2.0 * kDeg * t.to_seconds(), Eigen::Vector3d::UnitX())) *
+                                      o.rotation());
+}
+
+double tilt_between_deg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  const Eigen::Vector3d up_a = a.conjugate() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up_b = b.conjugate() * Eigen::Vector3d::UnitZ();
+  return std::acos(std::clamp(up_a.dot(up_b), -1.0, 1.0)) / kDeg;
+}
+
+TEST(LidarInertialOdometry, GravityTermPullsTheTiltToTheOdometrysUpDirectionByItsWeight) {
+  constexpr int kSweeps = 10;  // 2 s: the odometry's tilt is 4 deg off at the end
+  const Time end = sweep_end(kSweeps - 1);
+  std::vector<Rigid3d> without, with;
+  const RunResult off = run(test_options(), kSweeps, tilting_odometry_at, &without);
+  LidarInertialOdometryOptions stiff = test_options();
+  stiff.gravity_weight = 1e4;
+  const RunResult on = run(stiff, kSweeps, tilting_odometry_at, &with);
+  ASSERT_EQ(without.size(), static_cast<std::size_t>(kSweeps));
+  ASSERT_EQ(with.size(), static_cast<std::size_t>(kSweeps));
+  EXPECT_EQ(off.registered, kSweeps - 1);
+  EXPECT_EQ(on.registered, kSweeps - 1);
+  const Eigen::Quaterniond odometry_rotation = tilting_odometry_at(end).rotation();
+  // Off: the registration keeps (nearly) the true tilt, about 4 deg from the odometry's up.
+  EXPECT_LT(tilt_between_deg(without.back().rotation(), truth_at(end).rotation()), 1.0);
+  EXPECT_GT(tilt_between_deg(without.back().rotation(), odometry_rotation), 3.0);
+  // A stiff gravity term follows the odometry's up; heading is not its business, so the registration
+  // still removes the odometry's heading drift (4 deg by now).
+  EXPECT_LT(tilt_between_deg(with.back().rotation(), odometry_rotation), 0.5);
+  const auto yaw = [](const Eigen::Quaterniond& q) {
+    const Eigen::Vector3d forward = q * Eigen::Vector3d::UnitX();
+    return std::atan2(forward.y(), forward.x()) / kDeg;
+  };
+  EXPECT_LT(std::abs(yaw(with.back().rotation()) - yaw(truth_at(end).rotation())), 1.5);
+  EXPECT_GT(std::abs(yaw(odometry_rotation) - yaw(truth_at(end).rotation())), 3.0);
 }
 
 // The discrete baseline (one pose per sweep, de-skewed by the odometry's prediction) on the same data.

@@ -618,6 +618,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.odometry_translation_weight =
         map->optional<double>("odometry_translation_weight", o.odometry_translation_weight, {0.0, 1e6});
     o.odometry_rotation_weight = map->optional<double>("odometry_rotation_weight", o.odometry_rotation_weight, {0.0, 1e6});
+    o.gravity_weight = map->optional<double>("gravity_weight", o.gravity_weight, {0.0, 1e6});
     o.submap_fine_max_range_m = map->optional<double>("submap_fine_max_range_m", o.submap_fine_max_range_m, {0.0, 1e4});
     o.submap_insertions = map->optional<std::int32_t>("submap_insertions", o.submap_insertions, {2, 100000});
     o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});

@@ -27,6 +27,7 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   o.lio.control_points_per_sweep = profile.odometry.control_points_per_sweep;
   o.lio.odometry_translation_weight = profile.odometry.odometry_translation_weight;
   o.lio.odometry_rotation_weight = profile.odometry.odometry_rotation_weight;
+  o.lio.gravity_weight = profile.odometry.gravity_weight;
   o.lio.submaps.map.finest_max_range_m = profile.odometry.submap_fine_max_range_m;
   o.lio.submaps.insertions_per_submap = static_cast<std::size_t>(profile.odometry.submap_insertions);
   o.wio.tracks.T_base_imu = imu.T_base_sensor;

@@ -5,8 +5,15 @@
 // squared TSDF value on the finest valid level of the matching submap is one residual, and relative
 // pose terms tie consecutive control points to the wheel-inertial odometry's motion
 // (r = [p, Log(R)] of T_{i+1}^-1 T_i dT_odom, weighted per translation and rotation; the thesis uses
-// roll-pitch-yaw angles, equal to first order). Solved with Ceres Levenberg-Marquardt and automatic
-// differentiation. Then the sweep, motion-compensated, goes into the two active submaps.
+// roll-pitch-yaw angles, equal to first order). Relative terms alone let roll and pitch wander: a
+// small pitch error, carried from submap to submap, becomes metres of height over a long drive. So an
+// optional gravity term ties each free control point's "up" direction in the base frame to the
+// wheel-inertial odometry's, whose tilt the accelerometer observes without drift
+// (r = w_g (R_local_base^T u - R_odom_base^T e_z), about w_g times the tilt difference; yaw free). u is
+// gravity's up in the local frame: e_z when the trajectory was seeded from the odometry function, else
+// (the odometry was not ready at the first sweep) taken once from the first sweep start at which the
+// odometry answers, from the estimate there. Solved with Ceres Levenberg-Marquardt and automatic differentiation.
+// Then the sweep, motion-compensated, goes into the two active submaps.
 //
 // The first control point of a sweep is the previous sweep's last one, held fixed, so the trajectory
 // is continuous. Ablation: `continuous_time = false` registers one pose per sweep instead (points
@@ -40,6 +47,7 @@ struct LidarInertialOdometryOptions {
   int control_points_per_sweep = 2;            // free control points per sweep (continuous mode), >= 1
   double odometry_translation_weight = 20.0;   // 1/m on the relative-pose term
   double odometry_rotation_weight = 50.0;      // 1/rad (the thesis needed more rotation weight in forests)
+  double gravity_weight = 0.0;                 // 1/rad on the tilt against the odometry's gravity; 0 = off
   double huber_scale_m = 0.1;                  // Huber loss on the TSDF residual; 0 = none
   int max_iterations = 12;
   double registration_voxel_m = 0.2;           // voxel filter for registration points
@@ -104,6 +112,7 @@ class LidarInertialOdometry {
   OdometryPoseFunction odometry_;
   ContinuousTrajectory<double> trajectory_;
   std::unique_ptr<mapping::ActiveSubmaps3d> submaps_;
+  std::optional<Eigen::Vector3d> up_in_local_;  // u of the gravity term (see top); none yet
   std::vector<std::shared_ptr<const mapping::Submap3d>> finished_;
   // Scratch, reused across sweeps.
   std::vector<Eigen::Vector3d> ends_;

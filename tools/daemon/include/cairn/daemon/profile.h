@@ -189,6 +189,7 @@ struct OdometryOptions {
   int control_points_per_sweep = 2;         // free control points per sweep; 1..16
   double odometry_translation_weight = 20;  // 1/m, relative-pose term of eq. 5.12
   double odometry_rotation_weight = 50;     // 1/rad
+  double gravity_weight = 0;                // 1/rad, tilt against the wheel-inertial odometry's gravity; 0 = off
   double submap_fine_max_range_m = 0.0;     // the submaps' finest level takes beams up to this long; 0 = all
   int submap_insertions = 40;               // sweeps inserted into a submap before it finishes; 2..100000
   double path_period_s = 1.0;               // rt/path at most this often; 0: off
