@@ -94,40 +94,31 @@ ReceiveResult ByteStreamReader::read(std::span<std::byte> buffer, Duration timeo
     }
     reopen_->reopened.fetch_add(1, std::memory_order_relaxed);
   }
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const ssize_t n = ::read(fd_.get(), buffer.data(), buffer.size());
-    if (n > 0) {
-      result.receive_time = monotonic_now();
+  using Kind = detail::StreamReadOutcome::Kind;
+  const detail::StreamReadOutcome read = detail::read_stream_once(fd_.get(), buffer, timeout);
+  switch (read.kind) {
+    case Kind::kData:
+      result.receive_time = read.receive_time;
       result.status = ReceiveStatus::kOk;
-      result.bytes = static_cast<std::size_t>(n);
+      result.bytes = read.bytes;
       counters_->add_packet(result.bytes);
       return result;
-    }
-    if (n == 0) {
-      if (buffer.empty()) break;
-      return disconnect(0);  // FIFO without writer, tty hung up
-    }
-    if (errno == EINTR) {
+    case Kind::kEndOfFile: return disconnect(0);  // FIFO without writer, tty hung up
+    case Kind::kInterrupted:
       counters_->add_interrupted();
       return result;
-    }
-    if (errno == EIO || errno == ENXIO || errno == ENODEV) return disconnect(errno);
-    if (errno != EAGAIN && errno != EWOULDBLOCK) {
+    case Kind::kReadError:
+    case Kind::kInvalid: {
+      const int e = read.kind == Kind::kInvalid ? EBADF : read.error_number;
+      if (e == EIO || e == ENXIO || e == ENODEV) return disconnect(e);
       counters_->add_os_error();
       result.status = ReceiveStatus::kError;
-      result.error_number = errno;
+      result.error_number = e;
       result.receive_time = monotonic_now();
       return result;
     }
-    if (attempt == 1) break;
-    pollfd p{fd_.get(), POLLIN, 0};
-    const int ready = detail::poll_for(&p, 1, timeout);
-    if (ready < 0) {
-      if (errno == EINTR) counters_->add_interrupted();
-      return result;
-    }
-    if (ready == 0) break;
-    // POLLHUP/POLLERR: the second read() reports it (EOF or EIO).
+    case Kind::kPollError: return result;
+    case Kind::kTimeout: break;
   }
   counters_->add_timeout();
   return result;

@@ -105,6 +105,7 @@ void SerialPort::set_baud_rate(int baud_rate) {
 }
 
 ReceiveResult SerialPort::read(std::span<std::byte> buffer, Duration timeout) {
+  using Kind = detail::StreamReadOutcome::Kind;
   ReceiveResult result;
   const auto finish_error = [&](int e) {
     result.receive_time = monotonic_now();
@@ -118,39 +119,23 @@ ReceiveResult SerialPort::read(std::span<std::byte> buffer, Duration timeout) {
     }
     return result;
   };
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const ssize_t n = ::read(fd_.get(), buffer.data(), buffer.size());
-    if (n > 0) {
-      result.receive_time = monotonic_now();
+  const detail::StreamReadOutcome read = detail::read_stream_once(fd_.get(), buffer, timeout);
+  switch (read.kind) {
+    case Kind::kData:
+      result.receive_time = read.receive_time;
       result.status = ReceiveStatus::kOk;
-      result.bytes = static_cast<std::size_t>(n);
+      result.bytes = read.bytes;
       counters_->add_packet(result.bytes);
       return result;
-    }
-    if (n == 0) {
-      if (buffer.empty()) break;
-      return finish_error(EIO);  // end of file on a tty: hung up
-    }
-    if (errno == EINTR) {
+    case Kind::kEndOfFile: return finish_error(EIO);  // end of file on a tty: hung up
+    case Kind::kInterrupted:
       counters_->add_interrupted();
       result.status = ReceiveStatus::kTimeout;
       return result;
-    }
-    if (errno != EAGAIN && errno != EWOULDBLOCK) return finish_error(errno);
-    if (attempt == 1) break;
-    pollfd p{fd_.get(), POLLIN, 0};
-    const int ready = detail::poll_for(&p, 1, timeout);
-    if (ready < 0) {
-      if (errno == EINTR) {
-        counters_->add_interrupted();
-        result.status = ReceiveStatus::kTimeout;
-        return result;
-      }
-      return finish_error(errno);
-    }
-    if (ready == 0) break;
-    if ((p.revents & POLLNVAL) != 0) return finish_error(EBADF);
-    // POLLHUP/POLLERR: read once more, which either drains what is left or reports the error.
+    case Kind::kReadError:
+    case Kind::kPollError: return finish_error(read.error_number);
+    case Kind::kInvalid: return finish_error(EBADF);
+    case Kind::kTimeout: break;
   }
   counters_->add_timeout();
   result.status = ReceiveStatus::kTimeout;
