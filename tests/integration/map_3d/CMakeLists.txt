@@ -37,3 +37,11 @@ add_dependencies(loop_closure_3d_test cairn-sim)
 cairn_add_gtest(localization_3d_test SOURCES localization_3d_test.cc LIBS cairn_daemon LABELS integration)
 target_compile_definitions(localization_3d_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
 add_dependencies(localization_3d_test cairn-sim)
+
+# cairnd saves its 3D SLAM state at shutdown and a second cairnd localises in it (loop_closure.save_state,
+# load_state, localize, initial_pose); a corrupt or missing state file stops start-up.
+cairn_add_gtest(cairnd_state_test SOURCES cairnd_state_test.cc ${CMAKE_SOURCE_DIR}/tests/integration/daemon/process_runner.cc
+                LIBS cairn_daemon nlohmann_json::nlohmann_json LABELS integration)
+target_include_directories(cairnd_state_test PRIVATE ${CMAKE_SOURCE_DIR}/tests/integration/daemon)
+target_compile_definitions(cairnd_state_test PRIVATE CAIRN_SIM_BINARY="$<TARGET_FILE:cairn-sim>")
+add_dependencies(cairnd_state_test cairn-sim cairnd)

@@ -8,7 +8,9 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -133,6 +135,19 @@ OdometrySample odometry_sample(const estimation::OdometryState& state) {
   o.linear_velocity_m_s = state.T_odom_base.rotation().conjugate() * state.linear_velocity_odom_m_s;
   o.angular_velocity_rad_s = state.angular_velocity_base_rad_s;
   return o;
+}
+
+// --save-state / --load-state / --localize / --initial-pose over the profile's loop_closure keys; the
+// profile's own combinations were checked when it was loaded, the resulting one is checked here.
+void apply_state_overrides(const DaemonOptions& o, LoopClosureOptions& l) {
+  if (o.save_state) l.save_state = *o.save_state;
+  if (o.load_state) l.load_state = *o.load_state;
+  if (o.localize) l.localize = true;
+  if (o.initial_pose) l.initial_pose = *o.initial_pose;
+  if (o.save_state || o.load_state || o.localize || o.initial_pose) l.enabled = true;
+  if (l.localize && l.load_state.empty()) {
+    throw std::runtime_error("--localize needs a map to localise in: --load-state FILE or loop_closure.load_state");
+  }
 }
 
 std::filesystem::path resolve_record_path(const DaemonOptions& o) {
@@ -272,6 +287,14 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     if (p.profile.loop_closure.enabled) {
       mo.loop_closure = global_slam_3d_options(p.profile.loop_closure);
       mo.loop_closure->lockstep = o.lockstep;  // lockstep replay: reproducible loop closures too
+      const LoopClosureOptions& l = p.profile.loop_closure;
+      mo.load_state = l.load_state;
+      mo.save_state = l.save_state;
+      if (l.localize) {
+        mo.loop_closure->mode = mapping::GlobalSlam3dMode::kLocalization;
+        mo.loop_closure->initial_T_world_local = Rigid3d::from_translation_rpy(
+            {l.initial_pose[0], l.initial_pose[1], l.initial_pose[2]}, 0.0, 0.0, l.initial_pose[3] * std::numbers::pi / 180.0);
+      }
     }
     mapping_odometry = mo;
     logger("daemon")->info("odometry: lidar '{}', IMU '{}', tracks '{}' ({})", lidar.name, odometry_in->imu->name,
@@ -642,7 +665,7 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
   }
   if (p.mapping_stage) {
     if (const std::optional<mapping::GlobalSlam3dStatistics> l = p.mapping_stage->loop_closure_stats()) {
-      j["loop_closure"] = loop_closure_summary_json(*l);
+      j["loop_closure"] = loop_closure_summary_json(*l, p.mapping_stage->state_files());
     }
   }
   if (p.odometry) {
@@ -782,6 +805,7 @@ int run_daemon(const DaemonOptions& options) {
   std::filesystem::path record_path;
   try {
     p.profile = load_robot_profile(options.config);
+    apply_state_overrides(options, p.profile.loop_closure);
     std::filesystem::create_directories(options.output_dir);
     record_path = resolve_record_path(options);
     build(p, options, record_path);

@@ -28,6 +28,14 @@ void DaemonCommandLine::add_to(CLI::App& app, bool replay_required) {
   app.add_option("--duration-s", duration_s, "Stop by itself after this many seconds (live runs)")
       ->check(CLI::PositiveNumber);
   app.add_flag("!--no-map", options.write_map, "Do not write map.ply");
+  app.add_option("--save-state", options.save_state,
+                 "Save the 3D SLAM state here at shutdown (overrides loop_closure.save_state; loop closure on)");
+  app.add_option("--load-state", options.load_state,
+                 "Start from this saved 3D SLAM state (overrides loop_closure.load_state; loop closure on)");
+  app.add_flag("--localize", options.localize, "Localise in the loaded map instead of extending it");
+  app.add_option("--initial-pose", initial_pose,
+                 "With --localize: where the robot starts in the map, X_M Y_M [Z_M] YAW_DEG")
+      ->expected(3, 4);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")->capture_default_str();
   app.add_option("--dds-log", options.dds_log,
                  "Write one JSON line per sample the DDS outlet publishes (key fields, CRC-32 of bulk data)")
@@ -42,6 +50,13 @@ void DaemonCommandLine::finalize() {
   if (duration_s > 0.0) options.run_duration = Duration::seconds(duration_s);
   if (!options.replay && (max_speed || options.lockstep)) {
     throw CLI::ValidationError("--max-speed/--lockstep", "only apply with --replay");
+  }
+  if (!initial_pose.empty()) {
+    if (initial_pose.size() != 3 && initial_pose.size() != 4) {
+      throw CLI::ValidationError("--initial-pose", "takes X_M Y_M YAW_DEG or X_M Y_M Z_M YAW_DEG");
+    }
+    const double z_m = initial_pose.size() == 4 ? initial_pose[2] : 0.0;
+    options.initial_pose = std::array<double, 4>{initial_pose[0], initial_pose[1], z_m, initial_pose.back()};
   }
   if (!stall.empty()) {
     const auto colon = stall.rfind(':');

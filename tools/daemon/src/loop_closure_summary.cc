@@ -14,7 +14,28 @@ nlohmann::json loop_closure_summary_json(const mapping::GlobalSlam3dStatistics& 
           {"optimizations", s.optimizations},
           {"failed_optimizations", s.failed_optimizations},
           {"search_cpu_s", s.search_cpu_s},
-          {"optimization_s", s.optimization_s}};
+          {"optimization_s", s.optimization_s},
+          {"loaded_sweeps", s.loaded_sweeps},
+          {"localization_sweeps", s.localization_sweeps},
+          {"localization_searched_sweeps", s.localization_searched_sweeps},
+          {"localization_matched_sweeps", s.localization_matched_sweeps},
+          {"relocalizations", s.relocalizations}};
+}
+
+nlohmann::json loop_closure_summary_json(const mapping::GlobalSlam3dStatistics& statistics,
+                                         const GlobalSlam3dStateFiles& state) {
+  nlohmann::json j = loop_closure_summary_json(statistics);
+  j["state"] = {{"loaded", state.loaded.string()},
+                {"mode", state.loaded.empty() ? "new" : state.localized ? "localization" : "continued"},
+                {"load_s", state.load_s},
+                {"skipped_sweeps", state.skipped_sweeps},
+                {"saved", state.save_errors == 0 ? state.saved.string() : ""},
+                {"save_requested", state.saved.string()},
+                {"saved_bytes", state.saved_bytes},
+                {"save_s", state.save_s},
+                {"save_errors", state.save_errors},
+                {"save_error", state.save_error}};
+  return j;
 }
 
 }  // namespace cairn::daemon

@@ -1,7 +1,10 @@
 #include "cairn/daemon/mapping_stage.h"
 
+#include <algorithm>
+#include <chrono>
 #include <limits>
 #include <stdexcept>
+#include <system_error>
 
 #include "cairn/core/logging.h"
 #include "cairn/mapping/evaluation/tum_trajectory.h"
@@ -18,6 +21,10 @@ mapping::VoxelAccumulatorOptions accumulator_options(const MappingOptions& optio
   o.max_range_m = std::numeric_limits<double>::infinity();
   return o;
 }
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
 }  // namespace
 
 MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, ObjectPool<LidarSweep>& sweeps,
@@ -29,7 +36,25 @@ MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, O
       accumulator_(accumulator_options(options)) {
   accumulator_.reserve(1 << 20);
   if (odometry_ && odometry_->loop_closure) {
-    slam_ = std::make_unique<mapping::GlobalSlam3d>(*odometry_->loop_closure);
+    if (odometry_->load_state.empty()) {
+      slam_ = std::make_unique<mapping::GlobalSlam3d>(*odometry_->loop_closure);
+    } else {
+      const auto load_start = std::chrono::steady_clock::now();
+      Result<std::unique_ptr<mapping::GlobalSlam3d>> loaded =
+          mapping::GlobalSlam3d::load(odometry_->load_state, *odometry_->loop_closure);
+      if (!loaded) throw std::runtime_error("loop_closure.load_state: " + loaded.error().message);
+      slam_ = std::move(*loaded);
+      state_files_.loaded = odometry_->load_state;
+      state_files_.localized = odometry_->loop_closure->mode == mapping::GlobalSlam3dMode::kLocalization;
+      state_files_.load_s = seconds_since(load_start);
+      if (!state_files_.localized) loaded_stamps_ = slam_->trajectory_stamps();
+      trajectory_offset_ = loaded_stamps_.size();
+      const mapping::GlobalSlam3dStatistics s = slam_->statistics();
+      logger("mapping")->info("loaded {} ({} sweeps, {} submaps) in {:.3f} s; {}", odometry_->load_state.string(),
+                              s.loaded_sweeps, s.submaps, state_files_.load_s,
+                              state_files_.localized ? "localising in it" : "continuing after its last sweep");
+    }
+    state_files_.saved = odometry_->save_state;
     if (!map_path_.empty()) {
       mapping::ChunkedPointCloudMapOptions chunks;
       chunks.voxels = accumulator_options(options);
@@ -100,9 +125,18 @@ void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
   }
   Rigid3d T_world_local;
   if (slam_) {
-    const std::size_t sweep =
-        slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
-    if (chunks_) chunks_->insert(sweep, r.compensated, r.result.T_local_base);
+    // Continued mapping: a sweep up to the last loaded one is already in the graph (placed by its stamp).
+    if (!loaded_stamps_.empty() && r.result.time <= loaded_stamps_.back()) {
+      ++state_files_.skipped_sweeps;
+      const auto loaded = std::lower_bound(loaded_stamps_.begin(), loaded_stamps_.end(), r.result.time);
+      if (chunks_ && loaded != loaded_stamps_.end() && *loaded == r.result.time) {
+        chunks_->insert(static_cast<std::size_t>(loaded - loaded_stamps_.begin()), r.compensated, r.result.T_local_base);
+      }
+    } else {
+      slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
+      if (chunks_) chunks_->insert(trajectory_offset_ + sweeps_given_, r.compensated, r.result.T_local_base);
+      ++sweeps_given_;
+    }
     T_world_local = slam_->T_world_local();
   }
   if (observer_ != nullptr) {
@@ -139,6 +173,7 @@ void MappingStage::finish() {
 void MappingStage::finish_loop_closure() {
   const std::vector<Rigid3d> world = slam_->finish();
   loop_closure_stats_ = slam_->statistics();
+  if (!odometry_->save_state.empty()) save_state();
   const std::vector<Time> stamps = slam_->trajectory_stamps();
   if (!odometry_->trajectory_path.empty() && stamps.size() == world.size()) {
     mapping::Trajectory3d optimized;
@@ -159,6 +194,29 @@ void MappingStage::finish_loop_closure() {
   }
   logger("mapping")->info("loop closure: {} searches, {} accepted, {} optimisations", loop_closure_stats_->searches,
                           loop_closure_stats_->accepted, loop_closure_stats_->optimizations);
+}
+
+// Never throws: a map that cannot be saved must not cost the run's other outputs.
+void MappingStage::save_state() {
+  const std::filesystem::path& path = odometry_->save_state;
+  const auto save_start = std::chrono::steady_clock::now();
+  Result<void> saved = Error{"not saved"};
+  try {
+    saved = slam_->save(path);
+  } catch (const std::exception& e) {
+    saved = Error{path.string() + ": " + e.what()};
+  }
+  state_files_.save_s = seconds_since(save_start);
+  if (!saved) {
+    state_files_.save_errors = 1;
+    state_files_.save_error = saved.error().message;
+    logger("mapping")->error("could not save the 3D SLAM state: {}", saved.error().message);
+    return;
+  }
+  std::error_code ec;
+  state_files_.saved_bytes = std::filesystem::file_size(path, ec);
+  logger("mapping")->info("saved the 3D SLAM state {} ({:.2f} MB) in {:.3f} s", path.string(),
+                          static_cast<double>(state_files_.saved_bytes) / 1e6, state_files_.save_s);
 }
 
 MappingStats MappingStage::stats() const {

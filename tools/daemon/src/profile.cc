@@ -640,6 +640,20 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     l.min_verified_fraction = map->optional<double>("min_verified_fraction", l.min_verified_fraction, {0.0, 1.0});
     l.huber_scale = map->optional<double>("huber_scale", l.huber_scale, {0.0, 1e6});
     l.optimize_every_n_sweeps = map->optional<std::int32_t>("optimize_every_n_sweeps", l.optimize_every_n_sweeps, {1, 100000});
+    const auto state_path = [&](std::string_view key) -> std::filesystem::path {
+      const std::filesystem::path f(map->optional<std::string>(key, ""));
+      if (f.empty()) return f;
+      if (!l.enabled) map->fail_at(key, map->describe(key) + " needs loop closure", "enabled: true in loop_closure");
+      return f.is_absolute() ? f : path.parent_path() / f;
+    };
+    l.save_state = state_path("save_state");
+    l.load_state = state_path("load_state");
+    l.localize = map->optional<bool>("localize", l.localize);
+    if (l.localize && l.load_state.empty()) {
+      map->fail_at("localize", map->describe("localize") + " is true but there is no map to localise in",
+                   "load_state: PATH of a saved 3D SLAM state");
+    }
+    l.initial_pose = map->optional_array<double, 4>("initial_pose", l.initial_pose, {-1e6, 1e6});
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("dds")) {

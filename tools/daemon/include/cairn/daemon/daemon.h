@@ -6,6 +6,7 @@
 // Threads: one per live device (or one replay thread), one per decoder stage, one mapping stage, one
 // recorder; the calling thread supervises (signals, health, sd_notify, watchdog).
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -28,9 +29,16 @@ struct DaemonOptions {
   bool print_summary = true;                        // human summary on stdout at the end
   std::optional<StallInjection> stall;              // test hook (see StallInjection)
   std::optional<std::filesystem::path> dds_log;     // DDS outlet: JSON line per published sample (tests)
+  // Overrides of the profile's loop_closure state keys (as `cairn map` spells them); any of them turns
+  // loop closure on. Relative paths: to the working directory.
+  std::optional<std::filesystem::path> save_state;
+  std::optional<std::filesystem::path> load_state;
+  bool localize = false;
+  std::optional<std::array<double, 4>> initial_pose;  // x_m, y_m, z_m, yaw_deg
 };
 
-// Returns the process exit code: 0 after a clean stop, 1 on a start-up error (already logged).
+// Returns the process exit code: 0 after a clean stop, 1 on a start-up error (already logged; e.g. a
+// load_state file that is missing or corrupt, or --localize without a map).
 int run_daemon(const DaemonOptions& options);
 
 // Raised by run_daemon's signal handling; exposed so tests can stop an in-process daemon.

@@ -2,6 +2,7 @@
 // The command line shared by `cairnd` and `cairn replay`: one definition so the two cannot drift.
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -15,6 +16,7 @@ struct DaemonCommandLine {
   std::string log_level = "info";
   std::string stall;          // "STAGE:SECONDS"
   double duration_s = 0.0;
+  std::vector<double> initial_pose;  // X Y YAW_DEG or X Y Z YAW_DEG
 
   // Registers the flags on `app`. With `replay_required` (cairn replay) --replay is mandatory.
   void add_to(CLI::App& app, bool replay_required);

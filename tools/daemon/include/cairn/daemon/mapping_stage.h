@@ -19,6 +19,15 @@
 // optimised world frame; the live accumulated map stays in the odometry frame, but map.ply is
 // assembled at finish() from chunks of sweeps placed by the optimised poses, and
 // trajectory_optimized.tum (beside trajectory.tum) holds the optimised pose of every sweep.
+//
+// State (MappingOdometry::load_state / save_state): the GlobalSlam3d is loaded in the constructor
+// (start-up; a missing or corrupt file throws std::runtime_error naming it) with the options' mode:
+// kMapping continues the loaded graph in the same odometry frame — sweeps stamped at or before its last
+// loaded sweep are taken as already in it (a replay of a recording whose start was saved) and not given
+// again — kLocalization localises this run's sweeps in the frozen map, seeded by
+// initial_T_world_local (poses, map -> odom, trajectory_optimized.tum and map.ply are then this run's,
+// in the map's frame). save_state is written at finish(), after the final optimisation; a failed save
+// is logged and counted (state_files()), never thrown, and the other outputs are still written.
 
 #include <atomic>
 #include <cstdint>
@@ -27,11 +36,13 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cairn/core/bounded_queue.h"
 #include "cairn/core/object_pool.h"
 #include "cairn/daemon/cloud_observer.h"
 #include "cairn/daemon/lidar_sweep.h"
+#include "cairn/daemon/loop_closure_summary.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage.h"
 #include "cairn/daemon/sweep_odometry.h"
@@ -60,12 +71,14 @@ struct MappingOdometry {
   Eigen::Vector3d sensor_origin_in_base = Eigen::Vector3d::Zero();  // the lidar's origin (static part)
   std::filesystem::path trajectory_path;    // empty: none; else one TUM line per registered sweep
   std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt: odometry only
+  std::filesystem::path load_state;         // with loop_closure: the back-end is loaded from it; empty: new
+  std::filesystem::path save_state;         // with loop_closure: written at finish(); empty: none
 };
 
 class MappingStage : public Stage {
  public:
   // `map_path` empty: no file is written. Throws std::runtime_error when the trajectory file cannot be
-  // created.
+  // created or the load_state file cannot be loaded (the message names it).
   MappingStage(const MappingOptions& options, BoundedQueue& input, ObjectPool<LidarSweep>& sweeps,
                std::filesystem::path map_path, std::optional<MappingOdometry> odometry = std::nullopt);
 
@@ -79,12 +92,15 @@ class MappingStage : public Stage {
   bool map_written() const { return map_written_.load(); }
   // With loop closure, after finish() (the stage's thread has stopped): its statistics.
   std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats() const { return loop_closure_stats_; }
+  // With loop closure, after finish(): the state files loaded and saved.
+  const GlobalSlam3dStateFiles& state_files() const { return state_files_; }
 
  private:
   void map_at_origin(const LidarSweep& sweep, Time now);
   void map_registered(const RegisteredSweep& r, Time now);
   void offer_map(Time now);
   void finish_loop_closure();
+  void save_state();
 
   BoundedQueue& input_;
   ObjectPool<LidarSweep>& sweeps_;
@@ -107,6 +123,10 @@ class MappingStage : public Stage {
   std::unique_ptr<mapping::GlobalSlam3d> slam_;
   std::unique_ptr<mapping::ChunkedPointCloudMap> chunks_;  // the map the pose graph can move
   std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats_;
+  GlobalSlam3dStateFiles state_files_;
+  std::vector<Time> loaded_stamps_;      // continued mapping: the loaded sweeps' stamps (trajectory indices 0..)
+  std::size_t sweeps_given_ = 0;         // to slam_ this run; trajectory index = trajectory_offset_ + count
+  std::size_t trajectory_offset_ = 0;    // loaded sweeps in slam_->trajectory() (continued mapping; else 0)
 };
 
 }  // namespace cairn::daemon

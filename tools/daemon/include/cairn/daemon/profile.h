@@ -4,6 +4,7 @@
 // wrong type, a missing required key or an out-of-range value throws ConfigError naming file:line:column
 // and the expected form. Units are in the key names (_m, _s, _deg, _hz, _bytes).
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -212,6 +213,11 @@ struct LoopClosureOptions {
   double min_verified_fraction = 0.0;       // verification: share of points where the map is valid
   double huber_scale = 5.0;                 // pose graph: Huber scale on loop closures, in whitened units
   int optimize_every_n_sweeps = 20;         // background optimisation cadence; 1..100000
+  // State (global_slam_3d.h: save/load); paths relative to the profile's folder. Need enabled: true.
+  std::filesystem::path save_state;         // written atomically at shutdown, after the final optimisation; empty: none
+  std::filesystem::path load_state;         // loaded at start-up: mapping continues in it, or localises (localize)
+  bool localize = false;                    // localise in the frozen loaded map; needs load_state
+  std::array<double, 4> initial_pose{};     // localisation seed: x_m, y_m, z_m, yaw_deg of the odometry frame in the map
 };
 
 // The DDS outlet (tools/daemon/dds_outlet.h): ROS 2-compatible topics on Cyclone DDS.
