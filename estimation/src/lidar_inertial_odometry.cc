@@ -118,6 +118,11 @@ struct GravityCost {
   }
 };
 
+// Gravity's up direction seen from the base frame of a gravity-aligned pose.
+Eigen::Vector3d up_in_base(const Rigid3d& T_frame_base) {
+  return T_frame_base.rotation().conjugate() * Eigen::Vector3d::UnitZ();
+}
+
 std::uint64_t voxel_key(const Eigen::Vector3f& p, double voxel_m) {
   const auto axis = [&](float v) {
     return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(v / voxel_m)) & 0x1FFFFF);
@@ -148,7 +153,8 @@ std::vector<std::size_t> filter_points(std::span<const Eigen::Vector3f> points, 
 LidarInertialOdometry::LidarInertialOdometry(const LidarInertialOdometryOptions& options, OdometryPoseFunction odometry)
     : options_(options), odometry_(std::move(odometry)) {
   if (options.control_points_per_sweep < 1 || !(options.odometry_translation_weight >= 0.0) ||
-      !(options.odometry_rotation_weight >= 0.0) || !(options.gravity_weight >= 0.0) || !(options.huber_scale_m >= 0.0) || options.max_iterations < 1 ||
+      !(options.odometry_rotation_weight >= 0.0) || !(options.gravity_weight >= 0.0) ||
+      !(options.huber_scale_m >= 0.0) || options.max_iterations < 1 ||
       !(options.registration_voxel_m >= 0.0) || options.max_registration_points == 0 ||
       !(options.insertion_voxel_m >= 0.0) || !(options.min_range_m >= 0.0) || !(options.min_valid_fraction >= 0.0) ||
       options.num_threads < 1) {
@@ -223,7 +229,7 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
   } else if (!up_in_local_ && odometry_ && options_.gravity_weight > 0.0) {
     if (const std::optional<Rigid3d> T_odom_base = odometry_(trajectory_.end_time())) {
       const Rigid3d T_local_base = to_rigid(trajectory_.control_points().back().pose);
-      up_in_local_ = T_local_base.rotation() * (T_odom_base->rotation().conjugate() * Eigen::Vector3d::UnitZ());
+      up_in_local_ = T_local_base.rotation() * up_in_base(*T_odom_base);
     }
   }
   const std::size_t fixed_index = trajectory_.size() - 1;
@@ -281,10 +287,9 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
         if (!(options_.gravity_weight > 0.0) || !up_in_local_) return;
         const std::optional<Rigid3d> T_odom_base = odometry_(t);
         if (!T_odom_base) return;
-        const Eigen::Vector3d up_in_base = T_odom_base->rotation().conjugate() * Eigen::Vector3d::UnitZ();
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<GravityCost, 3, 4>(new GravityCost{*up_in_local_, up_in_base, options_.gravity_weight}), nullptr,
-            p.rotation);
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GravityCost, 3, 4>(
+                                     new GravityCost{*up_in_local_, up_in_base(*T_odom_base), options_.gravity_weight}),
+                                 nullptr, p.rotation);
       };
       const Eigen::Quaterniond q_sl = T_submap_local.rotation();
       const Eigen::Vector3d t_sl = T_submap_local.translation();
