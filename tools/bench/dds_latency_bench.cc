@@ -21,7 +21,12 @@
 // raw) are reported too: after warm-up the outlet's hand-over should allocate nothing.
 //
 // Must run in a network namespace with only lo: tools/bench/dds-latency does that.
-// Usage: cairn_bench_dds_latency [--duration S] [--config CYCLONE_XML]
+// Usage: cairn_bench_dds_latency [--duration S] [--config CYCLONE_XML] [--handover-spin-us US[,US...]]
+//                                [--map-stamp-at-call]
+// (one outlet phase per dds.handover_spin_us value, default 0, before the raw phase). /map/points is
+// stamped at the start of the mapping tick that offers it, when the map is ready: the raw stack's
+// mapping thread reaches its map write only after writing that tick's /points itself, and a stamp at
+// that call would leave its wait out (--map-stamp-at-call stamps there anyway, as before 2026-12-25).
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -77,6 +82,7 @@ void __libc_free(void* p);
 namespace {
 std::atomic<pid_t> g_counted_tid{0};               // the threads whose allocations g_counted_allocations sums
 std::atomic<pid_t> g_counted_tid_2{0};             // (the outlet's two: small samples and clouds)
+std::atomic<pid_t> g_counted_tid_3{0};
 std::atomic<std::uint64_t> g_counted_allocations{0};
 thread_local pid_t t_tid = 0;
 thread_local std::uint64_t t_allocations = 0;      // every thread's own count (raw producer threads)
@@ -86,7 +92,8 @@ inline void count_allocation() {
   const pid_t watched = g_counted_tid.load(std::memory_order_relaxed);
   if (watched == 0) return;
   if (t_tid == 0) t_tid = static_cast<pid_t>(syscall(SYS_gettid));
-  if (t_tid == watched || t_tid == g_counted_tid_2.load(std::memory_order_relaxed)) {
+  if (t_tid == watched || t_tid == g_counted_tid_2.load(std::memory_order_relaxed) ||
+      t_tid == g_counted_tid_3.load(std::memory_order_relaxed)) {
     g_counted_allocations.fetch_add(1, std::memory_order_relaxed);
   }
 }
@@ -121,6 +128,9 @@ constexpr std::size_t kMapPoints = 65536;    // x 16 B = 1.05 MB
 constexpr double kOdomHz = 200.0;
 constexpr double kSweepHz = 10.0;
 constexpr double kMapPeriodS = 1.0;
+// /map/points' stamp: the mapping tick's start (when the map was ready; default) or the producer's call
+// (which in the raw stack comes only after its own /points write of the same tick).
+bool g_map_stamp_at_call = false;
 const char* const kTopics[] = {"rt/points", "rt/odom", "rt/map/points"};
 
 std::int64_t stamp_ns(const builtin_interfaces_msg_dds__Time_& t) {
@@ -345,6 +355,7 @@ ProducerFigures produce(Workload& w, Sink& sink, Duration duration, unsigned whi
       const Time due = start + Duration::seconds(static_cast<double>(k) / kSweepHz);
       if (due >= end) break;
       sleep_until(due);
+      const Time tick = monotonic_now();
       if ((which & 2u) != 0) {
         const std::uint64_t allocations = t_allocations;
         w.sweep.frame_time = monotonic_now();
@@ -354,7 +365,7 @@ ProducerFigures produce(Workload& w, Sink& sink, Duration duration, unsigned whi
         ++f.sweeps;
       }
       if ((which & 4u) != 0 && sink.map_wanted(monotonic_now())) {
-        sink.map(w.map, monotonic_now());
+        sink.map(w.map, g_map_stamp_at_call ? monotonic_now() : tick);
         ++f.maps;
       }
     }
@@ -386,7 +397,7 @@ void print_table(const std::vector<Row>& rows) {
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     const long loss = static_cast<long>(r.published) - static_cast<long>(r.rx.received);
-    std::printf("| %s | %s | %lu | %lu | %zu | %ld (%.1f%%) | %.1f | %.2f | %.2f | %.2f | %s | %s | %s |\n", r.phase.c_str(),
+    std::printf("| %s | %s | %lu | %lu | %zu | %ld (%.1f%%) | %.1f | %.3f | %.3f | %.2f | %s | %s | %s |\n", r.phase.c_str(),
                 r.topic.c_str(), r.offered, r.published, r.rx.received, loss,
                 r.published > 0 ? 100.0 * static_cast<double>(loss) / static_cast<double>(r.published) : 0.0,
                 static_cast<double>(r.rx.received) / r.window_s, r.rx.p50_us / 1e3, r.rx.p99_us / 1e3,
@@ -407,14 +418,17 @@ std::optional<double> per_call(std::uint64_t allocations, std::uint64_t calls) {
 }
 double max_of(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
 
-void run_outlet_phase(Workload& w, const std::string& config_file, Duration window, std::vector<Row>& rows) {
+void run_outlet_phase(Workload& w, const std::string& config_file, Duration window, double handover_spin_us,
+                      std::vector<Row>& rows) {
   SubscriberProcess subscriber("file://" + config_file);
   daemon::RobotProfile profile;
   profile.name = "dds-latency-bench";
   profile.dds.enabled = true;
   profile.dds.config_file = config_file;
   profile.dds.map_points_period_s = kMapPeriodS;
+  profile.dds.handover_spin_us = handover_spin_us;
   daemon::DdsOutlet outlet(profile, {});
+  const std::string stack = handover_spin_us > 0.0 ? fmt::format("outlet, spin {:.0f} us", handover_spin_us) : "outlet";
   const std::set<pid_t> before = thread_ids();
   outlet.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -437,9 +451,10 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
   // Allocations of the outlet thread, one topic at a time.
   std::optional<double> per_sample[3];
   double idle_per_s = NAN;
-  if (started.size() == 1 || started.size() == 2) {
+  if (!started.empty() && started.size() <= 3) {
 #ifdef CAIRN_BENCH_COUNT_ALLOCATIONS
-    g_counted_tid_2 = started.back();
+    g_counted_tid_2 = started.size() > 1 ? started[1] : started.front();
+    g_counted_tid_3 = started.back();
     g_counted_tid = started.front();
     const auto measure = [&](unsigned which, double seconds, auto published) -> double {
       const daemon::DdsOutletStats a = outlet.stats();
@@ -459,6 +474,7 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
     per_sample[2] = measure(4u, 5.0, [](const daemon::DdsOutletStats& s) { return s.maps_published; });
     g_counted_tid = 0;
     g_counted_tid_2 = 0;
+    g_counted_tid_3 = 0;
 #endif
   } else {
     std::fprintf(stderr, "dds-latency: %zu threads appeared at DdsOutlet::start(); allocations not attributed\n",
@@ -467,13 +483,13 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
   outlet.stop();
   std::map<std::string, TopicResult> rx = subscriber.finish(w0, w1);
   const double ws = (w1 - w0).to_seconds();
-  rows.push_back({"outlet", "/points", f.sweeps, s1.sweeps_published - s0.sweeps_published, rx["rt/points"], ws,
+  rows.push_back({stack, "/points", f.sweeps, s1.sweeps_published - s0.sweeps_published, rx["rt/points"], ws,
                   p50_of(f.sweep_call_us), p99_of(f.sweep_call_us), max_of(f.sweep_call_us), per_sample[0],
                   per_call(f.sweep_call_allocations, f.sweeps)});
-  rows.push_back({"outlet", "/odom", f.odom, s1.odometry_published - s0.odometry_published, rx["rt/odom"], ws,
+  rows.push_back({stack, "/odom", f.odom, s1.odometry_published - s0.odometry_published, rx["rt/odom"], ws,
                   p50_of(f.odom_call_us), p99_of(f.odom_call_us), max_of(f.odom_call_us), per_sample[1],
                   per_call(f.odom_call_allocations, f.odom)});
-  rows.push_back({"outlet", "/map/points", f.maps, s1.maps_published - s0.maps_published, rx["rt/map/points"], ws,
+  rows.push_back({stack, "/map/points", f.maps, s1.maps_published - s0.maps_published, rx["rt/map/points"], ws,
                   NAN, NAN, NAN, per_sample[2], std::nullopt});
   std::printf("outlet thread idle loop: %.1f allocations/s; write errors %lu\n", idle_per_s, s1.write_errors);
 }
@@ -593,16 +609,30 @@ int main(int argc, char** argv) {
 #endif
   double duration_s = 20.0;
   bool subscriber = false;
+  std::vector<double> handover_spins_us{0.0};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--subscriber") {
       subscriber = true;
     } else if (a == "--config" && i + 1 < argc) {
       config = argv[++i];
+    } else if (a == "--handover-spin-us" && i + 1 < argc) {
+      handover_spins_us.clear();
+      std::string list = argv[++i];
+      for (std::size_t from = 0; from <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', from), list.size());
+        handover_spins_us.push_back(std::atof(list.substr(from, comma - from).c_str()));
+        from = comma + 1;
+      }
+    } else if (a == "--map-stamp-at-call") {
+      g_map_stamp_at_call = true;
     } else if (a == "--duration" && i + 1 < argc) {
       duration_s = std::atof(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: %s [--duration S] [--config CYCLONE_XML]\n", argv[0]);
+      std::fprintf(stderr,
+                   "usage: %s [--duration S] [--config CYCLONE_XML] [--handover-spin-us US[,US...]] "
+                   "[--map-stamp-at-call]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -618,7 +648,7 @@ int main(int argc, char** argv) {
   std::printf("# %.0f s window per stack; /points %zu points (%zu B), /map/points %zu points (%zu B), /odom %.0f Hz\n",
               duration_s, kSweepPoints, kSweepPoints * daemon::kSweepPointStep, kMapPoints,
               kMapPoints * daemon::kMapPointStep, kOdomHz);
-  run_outlet_phase(workload, config, window, rows);
+  for (const double spin_us : handover_spins_us) run_outlet_phase(workload, config, window, spin_us, rows);
   run_raw_phase(workload, config, window, rows);
   print_table(rows);
   return 0;

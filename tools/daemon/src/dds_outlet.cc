@@ -1,6 +1,7 @@
 #include "cairn/daemon/dds_outlet.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include "cairn/core/crc32.h"
 #include "cairn/core/latest_value_mailbox.h"
 #include "cairn/core/logging.h"
+#include "cairn/core/periodic_arrival_predictor.h"
 #include "cairn/core/wake_signal.h"
 #include "cairn/daemon/point_cloud2_layout.h"
 #include "cairn/daemon/shared_memory_supervisor.h"
@@ -144,9 +146,9 @@ struct DdsOutlet::Impl {
   explicit Impl(const RobotProfile& profile, std::filesystem::path log_path);
 
   void run();
-  void run_clouds();
   bool publish_pending(Time now);
   bool publish_clouds();
+  void run_clouds();
   void publish_cloud(const PackedCloud& c, dds::Writer& w, std::vector<sensor_msgs_msg_dds__PointField_>& fields,
                      std::uint32_t point_step, const char* topic, std::uint64_t& counter);
   void publish_status(const HealthSnapshot& h);
@@ -190,6 +192,11 @@ struct DdsOutlet::Impl {
   std::vector<std::unique_ptr<CameraChannel>> cameras;  // mailboxes do not move
   WakeSignal wake;
   StageMetrics metrics{"dds_outlet"};
+  // dds.handover_spin_us: the outlet thread is awake and polling around each predicted /odom hand-over.
+  Duration handover_spin;
+  std::atomic<std::int64_t> odom_offered_ns{0};  // producer's clock at its latest hand-over
+  PeriodicArrivalPredictor odom_arrivals;
+  void idle(std::uint32_t epoch, Time now);
   // Bulk samples (clouds, the grid, camera images) go out on their own thread, so a small sample
   // (/odom, /tf) never waits behind a multi-MB write.
   WakeSignal clouds_wake;
@@ -239,7 +246,8 @@ struct DdsOutlet::Impl {
   std::atomic<std::uint64_t> sweeps_published{0}, sweeps_offered{0}, maps_published{0}, status_published{0},
       odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, grids_published{0},
       imu_published{0},
-      commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0};
+      commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0}, polling_windows{0},
+      polled_handovers{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
@@ -287,7 +295,8 @@ DdsOutlet::Impl::Impl(const RobotProfile& profile, std::filesystem::path log_pat
       profile_name(profile.name),
       base_frame(profile.base_frame),
       shared_memory(start_shared_memory(profile.dds)),
-      participant(participant_options(profile.dds, shared_memory && shared_memory->usable())) {
+      participant(participant_options(profile.dds, shared_memory && shared_memory->usable())),
+      handover_spin(Duration::nanoseconds(static_cast<std::int64_t>(profile.dds.handover_spin_us * 1e3))) {
   for (const SourceOptions& s : profile.sources) mounts.emplace_back(s.name, s.T_base_sensor);
   field_names.reserve(std::size(kSweepFields) + std::size(kMapFields));
   sweep_fields = point_fields(kSweepFields, field_names);
@@ -736,6 +745,7 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
     did = true;
   }
   if (const OdometrySample* o = odom_box.take()) {
+    odom_arrivals.record(Time::from_ns(odom_offered_ns.load(std::memory_order_relaxed)));
     publish_odometry_now(*o);
     did = true;
   }
@@ -758,8 +768,35 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
   return did;
 }
 
+// Sleeps until new work or, with a spin set and a periodic /odom producer, until just before its next
+// predicted hand-over, then polls until it arrives or the window closes (a hand-over caught while polling
+// costs neither thread a futex call; a wake-up from the futex costs tens of microseconds on a VM).
+void DdsOutlet::Impl::idle(std::uint32_t epoch, Time now) {
+  if (handover_spin.ns() > 0) {
+    if (const std::optional<Time> next = odom_arrivals.next_arrival(now, handover_spin)) {
+      const Time poll_from = *next - handover_spin;
+      if (now < poll_from) {
+        wake.wait_for(epoch, std::min(kIdleWait, poll_from - now));
+        return;
+      }
+      const Time poll_until = *next + handover_spin;
+      polling_windows.fetch_add(1, std::memory_order_relaxed);
+      while (wake.epoch() == epoch && monotonic_now() < poll_until) {
+#if defined(__x86_64__) || defined(__i386__)
+        __builtin_ia32_pause();
+#endif
+      }
+      if (wake.epoch() != epoch) polled_handovers.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+  }
+  wake.wait_for(epoch, kIdleWait);
+}
+
 void DdsOutlet::Impl::run() {
   metrics.running.store(true);
+  // The timed sleeps before a polling window must end on time (the default timer slack is 50 us).
+  if (handover_spin.ns() > 0) prctl(PR_SET_TIMERSLACK, 1000UL, 0UL, 0UL, 0UL);
   while (!stop_requested.load(std::memory_order_acquire)) {
     const std::uint32_t epoch = wake.epoch();
     const Time now = monotonic_now();
@@ -768,7 +805,7 @@ void DdsOutlet::Impl::run() {
       shared_memory->poll();  // logs once if the RouDi cairnd started has died
       next_shared_memory_poll = now + Duration::seconds(1.0);
     }
-    if (!publish_pending(now)) wake.wait_for(epoch, kIdleWait);
+    if (!publish_pending(now)) idle(epoch, now);
   }
   // Final values (the last lidar pose and path).
   publish_pending(Time::max());
@@ -911,6 +948,9 @@ void DdsOutlet::offer_status(const HealthSnapshot& snapshot) {
 
 void DdsOutlet::publish_odometry(const OdometrySample& sample) {
   impl_->odom_box.write_slot() = sample;
+  if (impl_->handover_spin.ns() > 0) {
+    impl_->odom_offered_ns.store(monotonic_now().ns(), std::memory_order_relaxed);  // published below
+  }
   impl_->odom_box.publish();
   impl_->wake.notify();
 }
@@ -966,6 +1006,8 @@ DdsOutletStats DdsOutlet::stats() const {
   s.acks_published = m.acks_published.load();
   s.write_errors = m.write_errors.load();
   s.camera_frames_published = m.camera_frames_published.load();
+  s.polling_windows = m.polling_windows.load();
+  s.polled_handovers = m.polled_handovers.load();
   return s;
 }
 

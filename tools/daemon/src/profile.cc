@@ -684,6 +684,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     }
     d.roudi_start_timeout_s =
         map->optional<double>("roudi_start_timeout_s", d.roudi_start_timeout_s, {0.1, 120.0});
+    d.handover_spin_us = map->optional<double>("handover_spin_us", d.handover_spin_us, {0.0, 2000.0});
   }
 
   root.finish();

@@ -7,8 +7,11 @@
 // are the only threads that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
 // The outlet thread takes the small samples (/odom, /tf, /imu, /odom/lidar, /path, status, commands), the
 // clouds thread the bulk ones (/points, /map/points, /map, cameras), so a small sample never queues
-// behind a multi-MB write. With dds.shared_memory the participant gets Cyclone's SharedMemory when a
-// SharedMemorySupervisor (shared_memory_supervisor.h) finds or starts a ready RouDi; otherwise UDP only.
+// behind a multi-MB write. With dds.handover_spin_us the outlet thread learns the period of the /odom
+// hand-overs (periodic_arrival_predictor.h) and polls around each predicted one instead of sleeping on
+// the futex.
+// With dds.shared_memory the participant gets Cyclone's SharedMemory when a SharedMemorySupervisor
+// (shared_memory_supervisor.h) finds or starts a ready RouDi; otherwise UDP only.
 //
 // Topics (ROS names; QoS):
 //   /tf_static          tf2_msgs/TFMessage        RELIABLE, TRANSIENT_LOCAL, depth 1: base_frame -> each
@@ -98,6 +101,10 @@ struct DdsOutletStats {
   std::uint64_t acks_published = 0;
   std::uint64_t write_errors = 0;
   std::uint64_t camera_frames_published = 0;  // all cameras
+  // dds.handover_spin_us: windows the outlet thread spent polling, and hand-overs it found while polling
+  // (no futex wake-up on either side).
+  std::uint64_t polling_windows = 0;
+  std::uint64_t polled_handovers = 0;
 };
 
 class DdsOutlet final : public CloudObserver, public CameraImageSink {

@@ -239,6 +239,9 @@ struct DdsOptions {
   bool shared_memory = false;               // off by default: needs iox-roudi (Debian package iceoryx)
   std::string roudi_command = "iox-roudi";  // started when no RouDi runs: program (PATH) and arguments
   double roudi_start_timeout_s = 5.0;       // RouDi start + SHM probe; past it: UDP only; 0.1..120
+  // The outlet thread polls for this long before and after each predicted /odom hand-over (the odometry
+  // is periodic), so the hand-over costs no futex wake-up; 0: it only sleeps. 0..2000 us.
+  double handover_spin_us = 0.0;
 };
 
 struct RobotProfile {
