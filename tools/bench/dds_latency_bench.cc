@@ -22,8 +22,10 @@
 //
 // Must run in a network namespace with only lo: tools/bench/dds-latency does that.
 // Usage: cairn_bench_dds_latency [--duration S] [--config CYCLONE_XML] [--handover-spin-us US[,US...]]
-//                                [--map-stamp-at-call]
-// (one outlet phase per dds.handover_spin_us value, default 0, before the raw phase). /map/points is
+//                                [--map-stamp-at-call] [--fastdds-subscriber FASTDDS_PEER]
+// (one outlet phase per dds.handover_spin_us value, default 0, before the raw phase; with
+// --fastdds-subscriber the phases run again against a Fast DDS 2.9 subscriber process, the stand-in for a
+// ROS 2 ground station on rmw_fastrtps). /map/points is
 // stamped at the start of the mapping tick that offers it, when the map is ready: the raw stack's
 // mapping thread reaches its map write only after writing that tick's /points itself, and a stamp at
 // that call would leave its wait out (--map-stamp-at-call stamps there anyway, as before 2026-12-25).
@@ -224,10 +226,11 @@ struct TopicResult {
   double p50_us = NAN, p99_us = NAN, max_us = NAN;
 };
 
-// This binary as a subscriber child; stdin/stdout are pipes.
+// The subscriber child: this binary (Cyclone), or with `fastdds_peer` set that Fast DDS program
+// (tests/integration/dds_interop/fastdds_peer latency-subscriber, same protocol); stdin/stdout are pipes.
 class SubscriberProcess {
  public:
-  explicit SubscriberProcess(const std::string& config) {
+  SubscriberProcess(const std::string& config, const std::string& fastdds_peer) {
     int to_child[2], from_child[2];
     if (pipe2(to_child, O_CLOEXEC) != 0 || pipe2(from_child, O_CLOEXEC) != 0) throw std::runtime_error("pipe");
     posix_spawn_file_actions_t actions;
@@ -236,10 +239,11 @@ class SubscriberProcess {
     posix_spawn_file_actions_adddup2(&actions, from_child[1], 1);
     std::string self = fs::read_symlink("/proc/self/exe").string();
     std::vector<std::string> args{self, "--subscriber", "--config", config};
+    if (!fastdds_peer.empty()) args = {fastdds_peer, "latency-subscriber"};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, self.c_str(), &actions, nullptr, argv.data(), environ) != 0) {
+    if (posix_spawn(&pid_, args[0].c_str(), &actions, nullptr, argv.data(), environ) != 0) {
       throw std::runtime_error("cannot start the subscriber process");
     }
     posix_spawn_file_actions_destroy(&actions);
@@ -418,9 +422,9 @@ std::optional<double> per_call(std::uint64_t allocations, std::uint64_t calls) {
 }
 double max_of(const std::vector<double>& v) { return v.empty() ? NAN : *std::max_element(v.begin(), v.end()); }
 
-void run_outlet_phase(Workload& w, const std::string& config_file, Duration window, double handover_spin_us,
-                      std::vector<Row>& rows) {
-  SubscriberProcess subscriber("file://" + config_file);
+void run_outlet_phase(Workload& w, const std::string& config_file, const std::string& fastdds_peer, Duration window,
+                      double handover_spin_us, std::vector<Row>& rows) {
+  SubscriberProcess subscriber("file://" + config_file, fastdds_peer);
   daemon::RobotProfile profile;
   profile.name = "dds-latency-bench";
   profile.dds.enabled = true;
@@ -428,7 +432,8 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
   profile.dds.map_points_period_s = kMapPeriodS;
   profile.dds.handover_spin_us = handover_spin_us;
   daemon::DdsOutlet outlet(profile, {});
-  const std::string stack = handover_spin_us > 0.0 ? fmt::format("outlet, spin {:.0f} us", handover_spin_us) : "outlet";
+  const std::string stack = (handover_spin_us > 0.0 ? fmt::format("outlet, spin {:.0f} us", handover_spin_us) : "outlet") +
+                            (fastdds_peer.empty() ? "" : " → Fast DDS");
   const std::set<pid_t> before = thread_ids();
   outlet.start();
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -494,8 +499,10 @@ void run_outlet_phase(Workload& w, const std::string& config_file, Duration wind
   std::printf("outlet thread idle loop: %.1f allocations/s; write errors %lu\n", idle_per_s, s1.write_errors);
 }
 
-void run_raw_phase(Workload& w, const std::string& config_file, Duration window, std::vector<Row>& rows) {
-  SubscriberProcess subscriber("file://" + config_file);
+void run_raw_phase(Workload& w, const std::string& config_file, const std::string& fastdds_peer, Duration window,
+                   std::vector<Row>& rows) {
+  SubscriberProcess subscriber("file://" + config_file, fastdds_peer);
+  const std::string stack = std::string("raw Cyclone") + (fastdds_peer.empty() ? "" : " → Fast DDS");
   dds::Participant participant(dds::ParticipantOptions{0, "file://" + config_file, "/"});
   dds::Topic points(participant, kTopics[0], sensor_msgs_msg_dds__PointCloud2__desc);
   dds::Topic odom(participant, kTopics[1], nav_msgs_msg_dds__Odometry__desc);
@@ -584,11 +591,11 @@ void run_raw_phase(Workload& w, const std::string& config_file, Duration window,
 #endif
     return std::nullopt;
   };
-  rows.push_back({"raw Cyclone", "/points", f.sweeps, published[0] - p0[0], rx["rt/points"], ws, p50_of(f.sweep_call_us),
+  rows.push_back({stack, "/points", f.sweeps, published[0] - p0[0], rx["rt/points"], ws, p50_of(f.sweep_call_us),
                   p99_of(f.sweep_call_us), max_of(f.sweep_call_us), per(0), per_call(f.sweep_call_allocations, f.sweeps)});
-  rows.push_back({"raw Cyclone", "/odom", f.odom, published[1] - p0[1], rx["rt/odom"], ws, p50_of(f.odom_call_us),
+  rows.push_back({stack, "/odom", f.odom, published[1] - p0[1], rx["rt/odom"], ws, p50_of(f.odom_call_us),
                   p99_of(f.odom_call_us), max_of(f.odom_call_us), per(1), per_call(f.odom_call_allocations, f.odom)});
-  rows.push_back({"raw Cyclone", "/map/points", f.maps, published[2] - p0[2], rx["rt/map/points"], ws, NAN, NAN, NAN,
+  rows.push_back({stack, "/map/points", f.maps, published[2] - p0[2], rx["rt/map/points"], ws, NAN, NAN, NAN,
                   per(2), std::nullopt});
   std::printf("raw phase write errors %lu\n", errors);
 }
@@ -610,6 +617,7 @@ int main(int argc, char** argv) {
   double duration_s = 20.0;
   bool subscriber = false;
   std::vector<double> handover_spins_us{0.0};
+  std::string fastdds_peer;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--subscriber") {
@@ -624,6 +632,8 @@ int main(int argc, char** argv) {
         handover_spins_us.push_back(std::atof(list.substr(from, comma - from).c_str()));
         from = comma + 1;
       }
+    } else if (a == "--fastdds-subscriber" && i + 1 < argc) {
+      fastdds_peer = argv[++i];
     } else if (a == "--map-stamp-at-call") {
       g_map_stamp_at_call = true;
     } else if (a == "--duration" && i + 1 < argc) {
@@ -631,7 +641,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: %s [--duration S] [--config CYCLONE_XML] [--handover-spin-us US[,US...]] "
-                   "[--map-stamp-at-call]\n",
+                   "[--map-stamp-at-call] [--fastdds-subscriber FASTDDS_PEER]\n",
                    argv[0]);
       return 2;
     }
@@ -648,8 +658,12 @@ int main(int argc, char** argv) {
   std::printf("# %.0f s window per stack; /points %zu points (%zu B), /map/points %zu points (%zu B), /odom %.0f Hz\n",
               duration_s, kSweepPoints, kSweepPoints * daemon::kSweepPointStep, kMapPoints,
               kMapPoints * daemon::kMapPointStep, kOdomHz);
-  for (const double spin_us : handover_spins_us) run_outlet_phase(workload, config, window, spin_us, rows);
-  run_raw_phase(workload, config, window, rows);
+  std::vector<std::string> peers{""};  // "": the Cyclone subscriber (this binary)
+  if (!fastdds_peer.empty()) peers.push_back(fastdds_peer);
+  for (const std::string& peer : peers) {
+    for (const double spin_us : handover_spins_us) run_outlet_phase(workload, config, peer, window, spin_us, rows);
+    run_raw_phase(workload, config, peer, window, rows);
+  }
   print_table(rows);
   return 0;
 }

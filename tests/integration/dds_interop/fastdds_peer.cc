@@ -6,10 +6,22 @@
 //       use and writes one JSON line per sample with the keys of cairnd's --dds-log
 //   fastdds_peer command --kind K [--mode M] --id N --out FILE [--seconds S]
 //       publishes one cairn_msgs/Command on rt/cairn/command and writes the matching CommandAck
+//   fastdds_peer latency-subscriber
+//       the subscriber of tools/bench/dds-latency (same stdin/stdout protocol as its own Cyclone one):
+//       takes rt/points, rt/odom and rt/map/points in listeners, prints "ready", and on a line
+//       "window T0 T1" prints per topic "<topic> <received> <duplicates> <p50_us> <p99_us> <max_us>" for
+//       the samples stamped (CLOCK_MONOTONIC ns in header.stamp) in [T0, T1)
 // Exit code 0 on success, 3 when nothing (or no ack) arrived, 1 on usage/start-up errors.
 
+#include <time.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <set>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -331,9 +343,94 @@ int command(std::uint8_t kind, const std::string& mode, std::uint64_t id, double
   return rc;
 }
 
+// Records (header stamp, CLOCK_MONOTONIC at take) of every sample, taken on Fast DDS's receive thread
+// the moment it is available, as a ROS 2 executor woken by the listener would.
+template <typename Message>
+class LatencyListener : public DataReaderListener {
+ public:
+  LatencyListener() { samples_.reserve(100000); }
+  void on_data_available(DataReader* reader) override {
+    SampleInfo info;
+    while (reader->take_next_sample(&message_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const std::int64_t at = static_cast<std::int64_t>(now.tv_sec) * 1000000000 + now.tv_nsec;
+      const auto& stamp = message_.header().stamp();
+      const std::lock_guard lock(mutex_);
+      samples_.emplace_back(static_cast<std::int64_t>(stamp.sec()) * 1000000000 + stamp.nanosec(), at);
+    }
+  }
+  std::vector<std::pair<std::int64_t, std::int64_t>> samples() {
+    const std::lock_guard lock(mutex_);
+    return samples_;
+  }
+
+ private:
+  Message message_;
+  std::mutex mutex_;
+  std::vector<std::pair<std::int64_t, std::int64_t>> samples_;
+};
+
+double nearest_rank(std::vector<double> v, double p) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+  return v[std::min(v.size() - 1, k == 0 ? 0 : k - 1)];
+}
+
+int latency_subscriber() {
+  DomainParticipant* p = make_participant();
+  TypeSupport cloud(new sensor_msgs::msg::dds_::PointCloud2_PubSubType());
+  TypeSupport odom(new nav_msgs::msg::dds_::Odometry_PubSubType());
+  cloud.register_type(p);
+  odom.register_type(p);
+  Subscriber* sub = p->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  LatencyListener<sensor_msgs::msg::dds_::PointCloud2_> points_listener, map_listener;
+  LatencyListener<nav_msgs::msg::dds_::Odometry_> odom_listener;
+  // The QoS a ROS 2 subscriber asks for: sensor_data for clouds, rmw default (depth 10) for odometry,
+  // latched for the map.
+  sub->create_datareader(p->create_topic("rt/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT),
+                         reader_qos(false, false, 5), &points_listener);
+  sub->create_datareader(p->create_topic("rt/odom", odom.get_type_name(), TOPIC_QOS_DEFAULT),
+                         reader_qos(true, false, 10), &odom_listener);
+  sub->create_datareader(p->create_topic("rt/map/points", cloud.get_type_name(), TOPIC_QOS_DEFAULT),
+                         reader_qos(true, true, 1), &map_listener);
+  std::printf("ready\n");
+  std::fflush(stdout);
+  std::int64_t w0 = 0, w1 = 0;
+  char word[16] = {};
+  const bool got = std::scanf("%15s %ld %ld", word, &w0, &w1) == 3;
+  const std::pair<const char*, std::vector<std::pair<std::int64_t, std::int64_t>>> topics[] = {
+      {"rt/points", points_listener.samples()}, {"rt/odom", odom_listener.samples()},
+      {"rt/map/points", map_listener.samples()}};
+  p->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(p);
+  if (!got) return 2;
+  for (const auto& [topic, samples] : topics) {
+    std::vector<double> latency_us;
+    std::set<std::int64_t> stamps;
+    std::size_t duplicates = 0;
+    for (const auto& [stamp, at] : samples) {
+      if (stamp < w0 || stamp >= w1) continue;
+      if (!stamps.insert(stamp).second) {
+        ++duplicates;
+        continue;
+      }
+      latency_us.push_back(static_cast<double>(at - stamp) / 1e3);
+    }
+    const double max_us = latency_us.empty() ? NAN : *std::max_element(latency_us.begin(), latency_us.end());
+    std::printf("%s %zu %zu %.1f %.1f %.1f\n", topic, latency_us.size(), duplicates, nearest_rank(latency_us, 0.5),
+                nearest_rank(latency_us, 0.99), max_us);
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "latency-subscriber") == 0) return latency_subscriber();
   std::map<std::string, std::string> a;
   if (argc < 2) {
     std::cerr << "usage: fastdds_peer listen|command [--key value]...\n";
