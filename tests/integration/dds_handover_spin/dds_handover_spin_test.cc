@@ -178,5 +178,33 @@ TEST(DdsHandoverSpin, OffTheOutletThreadNeverPolls) {
   EXPECT_EQ(s.polled_handovers, 0u);
 }
 
+// /odom is reliable: a burst faster than the outlet thread writes is queued, not replaced by its newest
+// state (a LatestValueMailbox would keep only a few of these).
+TEST(DdsOutletOdometryQueue, ABurstIsPublishedWhole) {
+  REQUIRE_LOOPBACK_NAMESPACE();
+  OdometryCounter subscriber;
+  daemon::DdsOutlet outlet(profile_with_spin(0.0), {});
+  outlet.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
+  daemon::OdometrySample s;
+  for (int k = 0; k < 200; ++k) {
+    s.stamp = monotonic_now();
+    outlet.publish_odometry(s);
+  }
+  for (int waited = 0; waited < 100 && outlet.stats().odometry_published < 200; ++waited) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const daemon::DdsOutletStats st = outlet.stats();
+  outlet.stop();
+  EXPECT_EQ(st.odometry_published, 200u);
+  EXPECT_EQ(st.odometry_dropped, 0u);
+  // Offered while the outlet thread is not running: the ring (>= 256; the SPSC ring rounds its size up to
+  // 2^k - 1) fills, and the overflow is counted, not blocked on.
+  daemon::DdsOutlet stopped(profile_with_spin(0.0), {});
+  for (int k = 0; k < 2000; ++k) stopped.publish_odometry(s);
+  EXPECT_GE(stopped.stats().odometry_dropped, 2000u - 1023u);
+  EXPECT_LE(stopped.stats().odometry_dropped, 2000u - 256u);
+}
+
 }  // namespace
 }  // namespace cairn::testing

@@ -702,7 +702,8 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                 {"grids_published", d.grids_published},
                 {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
                 {"write_errors", d.write_errors}, {"camera_frames_published", d.camera_frames_published},
-                {"polling_windows", d.polling_windows}, {"polled_handovers", d.polled_handovers}};
+                {"polling_windows", d.polling_windows}, {"polled_handovers", d.polled_handovers},
+                {"odometry_dropped", d.odometry_dropped}};
   }
   if (!p.unavailable_sources.empty()) j["unavailable_sources"] = p.unavailable_sources;
   return j;

@@ -15,6 +15,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <readerwriterqueue/readerwriterqueue.h>
 
 #include "builtin_interfaces/msg/Time.h"
 #include "cairn/core/crc32.h"
@@ -186,7 +187,15 @@ struct DdsOutlet::Impl {
   LatestValueMailbox<PackedCloud> map_box;
   LatestValueMailbox<GridSlot> grid_box;
   LatestValueMailbox<HealthSnapshot> status_box;
-  LatestValueMailbox<OdometrySample> odom_box;
+  // /odom (and /tf with it) is reliable at IMU rate, so each state is queued, not replaced by the next:
+  // a preallocated SPSC ring (at least kOdometryQueueDepth; it rounds up to 2^k - 1); only when the
+  // outlet thread fell that far behind is a new one dropped (and counted).
+  struct QueuedOdometry {
+    OdometrySample sample;
+    Time offered;
+  };
+  static constexpr std::size_t kOdometryQueueDepth = 256;
+  moodycamel::ReaderWriterQueue<QueuedOdometry> odom_queue{kOdometryQueueDepth};
   LatestValueMailbox<LidarPoseSample> lidar_pose_box;
   LatestValueMailbox<ImuSlot> imu_box;
   std::vector<std::unique_ptr<CameraChannel>> cameras;  // mailboxes do not move
@@ -194,7 +203,6 @@ struct DdsOutlet::Impl {
   StageMetrics metrics{"dds_outlet"};
   // dds.handover_spin_us: the outlet thread is awake and polling around each predicted /odom hand-over.
   Duration handover_spin;
-  std::atomic<std::int64_t> odom_offered_ns{0};  // producer's clock at its latest hand-over
   PeriodicArrivalPredictor odom_arrivals;
   void idle(std::uint32_t epoch, Time now);
   // Bulk samples (clouds, the grid, camera images) go out on their own thread, so a small sample
@@ -247,7 +255,7 @@ struct DdsOutlet::Impl {
       odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, grids_published{0},
       imu_published{0},
       commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0}, polling_windows{0},
-      polled_handovers{0};
+      polled_handovers{0}, odometry_dropped{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
@@ -744,9 +752,13 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
     next_path = now + Duration::seconds(path_period_s);
     did = true;
   }
-  if (const OdometrySample* o = odom_box.take()) {
-    odom_arrivals.record(Time::from_ns(odom_offered_ns.load(std::memory_order_relaxed)));
-    publish_odometry_now(*o);
+  // A bounded batch, so a backlog of odometry cannot starve the other topics.
+  for (int k = 0; k < 32; ++k) {
+    const QueuedOdometry* o = odom_queue.peek();
+    if (o == nullptr) break;
+    odom_arrivals.record(o->offered);
+    publish_odometry_now(o->sample);
+    odom_queue.pop();
     did = true;
   }
   if (const ImuSlot* i = imu_box.take()) {
@@ -947,11 +959,11 @@ void DdsOutlet::offer_status(const HealthSnapshot& snapshot) {
 }
 
 void DdsOutlet::publish_odometry(const OdometrySample& sample) {
-  impl_->odom_box.write_slot() = sample;
-  if (impl_->handover_spin.ns() > 0) {
-    impl_->odom_offered_ns.store(monotonic_now().ns(), std::memory_order_relaxed);  // published below
+  const Time offered = impl_->handover_spin.ns() > 0 ? monotonic_now() : Time();
+  // try_enqueue never allocates: the ring was sized up front.
+  if (!impl_->odom_queue.try_enqueue(Impl::QueuedOdometry{sample, offered})) {
+    impl_->odometry_dropped.fetch_add(1, std::memory_order_relaxed);
   }
-  impl_->odom_box.publish();
   impl_->wake.notify();
 }
 
@@ -1008,6 +1020,7 @@ DdsOutletStats DdsOutlet::stats() const {
   s.camera_frames_published = m.camera_frames_published.load();
   s.polling_windows = m.polling_windows.load();
   s.polled_handovers = m.polled_handovers.load();
+  s.odometry_dropped = m.odometry_dropped.load();
   return s;
 }
 

@@ -2,7 +2,8 @@
 // The DDS outlet: two threads that publish cairnd's state as ROS 2-compatible topics on Cyclone DDS
 // (dds.md §3: DDS names rt/<ros name>, types <pkg>::msg::dds_::<Name>_, XCDR1) and answer operator
 // commands. Pipeline threads never wait for them: they hand their newest value over through a
-// LatestValueMailbox (copy into a preallocated slot, one atomic exchange, one futex wake) and return; the
+// LatestValueMailbox (copy into a preallocated slot, one atomic exchange, one futex wake; /odom, which is
+// reliable at IMU rate, through a preallocated SPSC ring of >= 256 so none is replaced) and return; the
 // outlet threads serialise from those slots (the samples' sequences point at them: no second copy) and
 // are the only threads that can wait on a slow subscriber (at most QosSettings::max_blocking per write).
 // The outlet thread takes the small samples (/odom, /tf, /imu, /odom/lidar, /path, status, commands), the
@@ -105,6 +106,7 @@ struct DdsOutletStats {
   // (no futex wake-up on either side).
   std::uint64_t polling_windows = 0;
   std::uint64_t polled_handovers = 0;
+  std::uint64_t odometry_dropped = 0;  // /odom states not queued: the outlet thread was >= 256 behind
 };
 
 class DdsOutlet final : public CloudObserver, public CameraImageSink {
