@@ -28,7 +28,8 @@ TEST(ProfileLoopClosureState, NoStateFilesByDefault) {
   EXPECT_TRUE(p.loop_closure.save_state.empty());
   EXPECT_TRUE(p.loop_closure.load_state.empty());
   EXPECT_FALSE(p.loop_closure.localize);
-  EXPECT_EQ(p.loop_closure.initial_pose, (std::array<double, 4>{0.0, 0.0, 0.0, 0.0}));
+  EXPECT_FALSE(p.loop_closure.initial_pose);  // unknown start: the global search places it
+  EXPECT_EQ(p.loop_closure.global_search_after_rejections, 0);
 }
 
 TEST(ProfileLoopClosureState, KeysAreReadAndRelativePathsResolveAgainstTheProfileFolder) {
@@ -38,13 +39,16 @@ TEST(ProfileLoopClosureState, KeysAreReadAndRelativePathsResolveAgainstTheProfil
   load_state: /var/lib/cairn/hall.state
   localize: true
   initial_pose: [1.5, -2, 0.25, 90]
+  global_search_after_rejections: 30
 )");
   const RobotProfile p = load_robot_profile(profile);
   const LoopClosureOptions& l = p.loop_closure;
   EXPECT_EQ(l.save_state, profile.parent_path() / "maps/out.state");
   EXPECT_EQ(l.load_state, fs::path("/var/lib/cairn/hall.state"));  // absolute: as written
   EXPECT_TRUE(l.localize);
-  EXPECT_EQ(l.initial_pose, (std::array<double, 4>{1.5, -2.0, 0.25, 90.0}));
+  ASSERT_TRUE(l.initial_pose);
+  EXPECT_EQ(*l.initial_pose, (std::array<double, 4>{1.5, -2.0, 0.25, 90.0}));
+  EXPECT_EQ(l.global_search_after_rejections, 30);
 }
 
 TEST(ProfileLoopClosureState, RelativeLoadStateResolvesToo) {
@@ -74,6 +78,9 @@ TEST(ProfileLoopClosureState, WrongTypesAreRejected) {
   const std::string pose_text =
       error_of(write_profile("pose_text", "loop_closure:\n  enabled: true\n  initial_pose: [1, 2, 3, north]\n"));
   EXPECT_NE(pose_text.find("initial_pose"), std::string::npos) << pose_text;
+  const std::string rejections = error_of(
+      write_profile("rejections", "loop_closure:\n  enabled: true\n  global_search_after_rejections: -1\n"));
+  EXPECT_NE(rejections.find("global_search_after_rejections"), std::string::npos) << rejections;
   const std::string localize =
       error_of(write_profile("localize_text", "loop_closure:\n  enabled: true\n  load_state: a.state\n  localize: maybe\n"));
   EXPECT_NE(localize.find("localize"), std::string::npos) << localize;

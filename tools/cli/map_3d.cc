@@ -86,6 +86,8 @@ int run_map_3d(const Map3dArguments& a) {
     slam.lockstep = true;
     if (a.localize) slam.mode = mapping::GlobalSlam3dMode::kLocalization;
     const std::vector<double>& p = a.initial_pose;
+    // No guess of where the recording starts: the global search over every loaded submap places it.
+    if (a.localize && p.empty()) daemon::search_globally_for_the_start(slam);
     if (!p.empty()) {
       const double z_m = p.size() == 4 ? p[2] : 0.0;
       slam.initial_T_world_local =
@@ -167,6 +169,12 @@ int run_map_3d(const Map3dArguments& a) {
                              {"searched_sweeps", s.localization_searched_sweeps},
                              {"matched_sweeps", s.localization_matched_sweeps},
                              {"relocalizations", s.relocalizations},
+                             {"initial_pose", a.initial_pose.empty() ? "global search" : "given"},
+                             {"global_searches", s.global_searches},
+                             {"global_fixes", s.global_fixes},
+                             {"global_ambiguous", s.global_ambiguous},
+                             {"global_search_cpu_s", s.global_search_cpu_s},
+                             {"last_global_search_wall_s", s.last_global_search_wall_s},
                              {"state_load_s", state.load_s}};
       } else if (a.load_state) {
         j["continued"] = {{"map_state", a.load_state->string()},
@@ -209,6 +217,11 @@ int run_map_3d(const Map3dArguments& a) {
                "{:.2f} s, CPU {:.2f} s\n",
                s.localization_matched_sweeps, s.localization_searched_sweeps, s.localization_sweeps, s.submaps,
                s.relocalizations, seconds_since(wall_start), process_cpu_seconds());
+    if (s.global_searches > 0 || a.initial_pose.empty()) {
+      fmt::print("global search: {} searches, {} fixes, {} ambiguous; CPU {:.2f} s, last one {:.2f} s wall\n",
+                 s.global_searches, s.global_fixes, s.global_ambiguous, s.global_search_cpu_s,
+                 s.last_global_search_wall_s);
+    }
   }
   return 0;
 }

@@ -9,8 +9,9 @@
 // stamped at or before the state's last one are not given to the back-end again (the odometry still
 // runs over them), and the trajectory is the loaded sweeps' optimised poses followed by the new ones.
 // load_state + localize localises the recording in a saved map (the trajectory is then this
-// recording's poses in the map's frame, initial_pose placing its start; default: where the mapped
-// recording started).
+// recording's poses in the map's frame, initial_pose placing its start; without initial_pose the
+// back-end's global search over every loaded submap places it (GlobalSlam3dOptions::unknown_initial_pose;
+// the fix re-seeds the sweeps before it, so the final trajectory holds them placed too).
 
 #include <filesystem>
 #include <optional>
@@ -33,7 +34,8 @@ struct Map3dArguments {
   std::optional<std::filesystem::path> save_state;  // GlobalSlam3d state after the run
   std::optional<std::filesystem::path> load_state;  // start from this saved state
   bool localize = false;                 // with load_state: localise in the loaded map
-  std::vector<double> initial_pose;      // localisation: x_m y_m yaw_deg or x_m y_m z_m yaw_deg of the start in the map
+  std::vector<double> initial_pose;      // localisation: x_m y_m yaw_deg or x_m y_m z_m yaw_deg of the start in the map;
+                                         // empty: placed by the global search
 };
 
 // Registers --discrete, --duration-s, --sweep-poses, --loop-closure (the positional/required options stay with the caller).

@@ -298,7 +298,7 @@ void add_map_command(CLI::App& app, Action& run) {
   cmd->add_option("--initial-pose", a->initial_pose,
                   "--localize: guess of the start's pose in the map; 2D: X_M Y_M THETA_DEG of the first scan (default: "
                   "global search over every loaded submap); 3D: X_M Y_M YAW_DEG or X_M Y_M Z_M YAW_DEG of the "
-                  "recording's odometry frame (default: where the mapped recording started)")
+                  "recording's odometry frame (default: global search over every loaded submap)")
       ->expected(3, 4)
       ->needs(localize);
   cmd->add_option("--max-scans", a->max_scans, "2D: process only the first N scans of the log")

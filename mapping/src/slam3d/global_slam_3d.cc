@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -124,7 +127,27 @@ const GlobalSlam3dOptions& validated(const GlobalSlam3dOptions& o) {
     throw std::invalid_argument("GlobalSlam3d: relocalisation windows must be >= 0");
   }
   if (!finite(o.initial_T_world_local)) throw std::invalid_argument("GlobalSlam3d: initial_T_world_local is not finite");
+  if (!(o.global_search_margin_xy_m >= 0.0) || !(o.global_search_margin_z_m >= 0.0) ||
+      !(o.global_max_window_xy_m >= 0.0) || !(o.global_max_mean_abs_tsdf_m >= 0.0) ||
+      !(o.global_min_overlap_fraction >= 0.0) || !(o.global_min_overlap_fraction <= 1.0) ||
+      !(o.global_ambiguity_ratio >= 0.0) || !(o.global_agreement_m >= 0.0) || !(o.global_agreement_deg >= 0.0)) {
+    throw std::invalid_argument("GlobalSlam3d: global search margins, windows and thresholds must be >= 0 (overlap <= 1)");
+  }
+  if (!(o.global_first_pass_fraction >= 0.0) || !(o.global_first_pass_fraction <= 1.0)) {
+    throw std::invalid_argument("GlobalSlam3d: global_first_pass_fraction must be in [0, 1]");
+  }
+  if (!(o.global_angular_step_deg >= 0.0) || o.global_depth < 0 || o.global_depth > 12) {
+    throw std::invalid_argument("GlobalSlam3d: global_angular_step_deg must be >= 0 and global_depth in [0, 12]");
+  }
+  if (o.global_confirmations == 0) throw std::invalid_argument("GlobalSlam3d: global_confirmations must be >= 1");
   return o;
+}
+
+// Two placements of the local frame in the map agree when their translations and yaws (the frames are
+// gravity-aligned, so yaw is the rotation) are within the tolerances.
+bool placements_agree(const Rigid3d& a, const Rigid3d& b, const GlobalSlam3dOptions& o) {
+  return (a.translation() - b.translation()).norm() <= o.global_agreement_m &&
+         a.rotation().angularDistance(b.rotation()) <= o.global_agreement_deg * std::numbers::pi / 180.0;
 }
 
 }  // namespace
@@ -165,8 +188,49 @@ struct GlobalSlam3d::Impl {
     Rigid3d T_submap_base;
     bool accepted = false;
   };
+  // One map-wide search of a sweep: its targets are pulled by up to num_threads pool jobs (an atomic
+  // cursor); the job finishing the last target publishes it to global_done.
+  struct GlobalSearch {
+    struct Target {
+      std::size_t submap = 0;
+      Rigid3d seed;  // T_submap_base at the window centre
+      double xy_m = 0.0;
+      double z_m = 0.0;
+      std::shared_ptr<MatcherSlot> slot;
+    };
+    struct Outcome {
+      bool failed = true;  // matcher error or not run
+      BranchAndBoundMatch3d match;
+    };
+    std::size_t sweep = 0;
+    std::shared_ptr<const std::vector<Eigen::Vector3d>> points;
+    std::vector<Target> targets;
+    std::vector<Outcome> outcomes;    // index = target; each written by the one job that ran it
+    std::vector<Outcome> first_pass;  // same, first pass (global_first_pass_fraction > 0)
+    std::unique_ptr<std::atomic<bool>[]> first_counted;      // the first pass found a counted match
+    std::unique_ptr<std::atomic<double>[]> first_threshold;  // the first pass's threshold once it is done, else < 0
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> done{0};
+    std::atomic<double> best_score{std::numeric_limits<double>::infinity()};  // of the counted matches so far
+    std::chrono::steady_clock::time_point submitted;
+    double wall_s = 0.0;  // written by the publishing job
+  };
+  // A placement from a global search waiting for confirmation.
+  struct GlobalCandidate {
+    Rigid3d T_world_local;
+    std::size_t confirmations = 0;
+    std::vector<Found> matches;  // agreeing matches of every confirming search (loop closures on adoption)
+  };
 
   explicit Impl(const GlobalSlam3dOptions& o) : options(validated(o)), graph(o.pose_graph) {
+    global_matcher_options = options.matcher;
+    global_matcher_options.map_level = 0;  // the stored copy starts at the searched level
+    global_matcher_options.prune_with_acceptance_threshold = true;
+    if (options.global_max_mean_abs_tsdf_m > 0.0) {
+      global_matcher_options.max_mean_abs_tsdf_m = std::min(options.matcher.max_mean_abs_tsdf_m, options.global_max_mean_abs_tsdf_m);
+    }
+    if (options.global_angular_step_deg > 0.0) global_matcher_options.angular_step_deg = options.global_angular_step_deg;
+    if (options.global_depth > 0) global_matcher_options.depth = options.global_depth;
     pool = std::make_unique<ConstraintSearchPool>(o.search_pool);
     if (!o.lockstep) background = std::make_unique<BackgroundPoseGraphOptimizer3d>();
   }
@@ -223,6 +287,8 @@ struct GlobalSlam3d::Impl {
     if (frozen) {
       first_own_sweep = sweeps.size();
       T_world_local = options.initial_T_world_local;
+      awaiting_first_fix = options.unknown_initial_pose;
+      if (awaiting_first_fix) T_world_local = Rigid3d();  // a placeholder until the global search places the frame
       return;  // the session's counters start at zero
     }
     T_world_local = s.T_world_local;
@@ -311,6 +377,7 @@ struct GlobalSlam3d::Impl {
     if (!options.lockstep) {
       take_background_result();
       pending_closures += collect_found();
+      pending_closures += collect_global();
     }
     const std::size_t index = sweeps.size();
     SweepRecord sweep;
@@ -363,7 +430,11 @@ struct GlobalSlam3d::Impl {
       search_finished_submap(s);
     }
     if (options.search_every_nth_sweep > 0 && (index - first_own_sweep) % options.search_every_nth_sweep == 0) {
-      search_sweep(index);
+      if (wants_global_search() && !global_in_flight && sweeps[index].matching_points) {
+        start_global_search(index);
+      } else if (!awaiting_first_fix) {
+        search_sweep(index);
+      }
     }
 
     if (++sweeps_since_solve >= options.optimize_every_n_sweeps) solve_point();
@@ -400,10 +471,11 @@ struct GlobalSlam3d::Impl {
     if (options.lockstep) {
       pool->wait_idle();
       pending_closures += collect_found();
+      pending_closures += collect_global();
       if (pending_closures > 0) optimize_now();
       return;
     }
-    if (pending_closures == 0) return;
+    if (pending_closures == 0 || stale_background_solve) return;  // stale: wait for it before the next
     background->request_optimization(graph);
     pending_closures = 0;
   }
@@ -442,6 +514,290 @@ struct GlobalSlam3d::Impl {
       if (wide) ++relocalizations;
     }
     for (const std::size_t target : targets) submit_search(sweep_index, target, wide);
+  }
+
+  // Localisation without a usable estimate: no fix yet, or too many searches in a row failed.
+  bool wants_global_search() const {
+    if (!localizing()) return false;
+    if (awaiting_first_fix) return true;
+    return options.global_search_after_rejections > 0 && searches_without_match >= options.global_search_after_rejections;
+  }
+
+  // The window of a loaded submap: the box of its sweeps' positions in the submap frame plus margins.
+  GlobalSearch::Target global_target(std::size_t t, const Rigid3d& T_world_base_estimate) const {
+    const SubmapRecord& m = submaps[t];
+    Eigen::Vector3d low = Eigen::Vector3d::Zero();
+    Eigen::Vector3d high = Eigen::Vector3d::Zero();
+    bool any = false;
+    for (const std::size_t s : m.sweeps) {
+      if (s >= first_own_sweep) continue;  // only the loaded ones share the submap's local frame
+      const Eigen::Vector3d p = (m.T_local_submap.inverse() * sweeps[s].T_local_base).translation();
+      low = any ? low.cwiseMin(p) : p;
+      high = any ? high.cwiseMax(p) : p;
+      any = true;
+    }
+    const Eigen::Vector3d centre = 0.5 * (low + high);
+    const Eigen::Vector3d half = 0.5 * (high - low);
+    GlobalSearch::Target target;
+    target.submap = t;
+    // Roll and pitch from the sweep's gravity-aligned estimate; its yaw is arbitrary (all yaws are searched).
+    target.seed = Rigid3d(centre, graph.pose(m.graph_node).rotation().inverse() * T_world_base_estimate.rotation());
+    target.xy_m = std::min(std::max(half.x(), half.y()) + options.global_search_margin_xy_m, options.global_max_window_xy_m);
+    target.z_m = half.z() + options.global_search_margin_z_m;
+    target.slot = m.matcher;
+    return target;
+  }
+
+  void start_global_search(std::size_t sweep_index) {
+    auto search = std::make_shared<GlobalSearch>();
+    search->sweep = sweep_index;
+    search->points = sweeps[sweep_index].matching_points;
+    const Rigid3d estimate = graph.pose(sweeps[sweep_index].graph_node);
+    for (std::size_t t = 0; t < submaps.size(); ++t) {
+      if (!submaps[t].matcher) continue;
+      search->targets.push_back(global_target(t, estimate));
+      searched.emplace(sweep_index, search->targets.back().submap);
+    }
+    // A placement waiting for confirmation: its submaps first, so a match there prunes the others early.
+    if (global_candidate) {
+      const Eigen::Vector3d predicted = (global_candidate->T_world_local * sweeps[sweep_index].T_local_base).translation();
+      const auto distance = [&](const GlobalSearch::Target& t) {
+        return (graph.pose(submaps[t.submap].graph_node).translation() - predicted).norm();
+      };
+      std::stable_sort(search->targets.begin(), search->targets.end(),
+                       [&](const auto& a, const auto& b) { return distance(a) < distance(b); });
+    }
+    if (search->targets.empty()) return;
+    search->outcomes.resize(search->targets.size());
+    search->first_pass.resize(search->targets.size());
+    search->first_counted = std::make_unique<std::atomic<bool>[]>(search->targets.size());
+    search->first_threshold = std::make_unique<std::atomic<double>[]>(search->targets.size());
+    for (std::size_t i = 0; i < search->targets.size(); ++i) search->first_threshold[i].store(-1.0);
+    search->submitted = std::chrono::steady_clock::now();
+    const std::size_t jobs = std::min<std::size_t>(search->targets.size(), pool->num_threads());
+    std::size_t submitted = 0;
+    for (std::size_t j = 0; j < jobs; ++j) {
+      if (pool->submit([this, search] { run_global_search(search); })) ++submitted;
+    }
+    if (submitted == 0) {  // the queue is full: a later sweep tries again
+      ++dropped_searches;
+      for (const GlobalSearch::Target& t : search->targets) searched.erase({sweep_index, t.submap});
+      return;
+    }
+    global_in_flight = true;
+    ++localization_searched_sweeps;
+  }
+
+  // Runs on a pool thread: pulls targets until none is left; the job that completes the last one
+  // publishes the search.
+  void run_global_search(const std::shared_ptr<GlobalSearch>& search) {
+    GlobalSearch& g = *search;
+    const std::size_t n = g.targets.size();
+    const bool two_passes = options.global_first_pass_fraction > 0.0;
+    const std::size_t items = two_passes ? 2 * n : n;
+    for (std::size_t item = g.next.fetch_add(1); item < items; item = g.next.fetch_add(1)) {
+      const bool first_pass = two_passes && item < n;
+      const std::size_t i = item % n;
+      const double start_s = thread_cpu_seconds();
+      // First pass: every submap with a tight threshold (cheap, and a true placement usually passes
+      // it); second pass: the submaps without a counted match, with the full one.
+      GlobalSearch::Outcome& out = first_pass ? g.first_pass[i] : g.outcomes[i];
+      const GlobalSearch::Target& t = g.targets[i];
+      // Nothing scoring above (1 + ratio) x the best counted match of another submap can change the
+      // outcome (neither the best nor a rival), so it is pruned; the outcome is filtered the same way
+      // after the search, which makes it independent of the order the workers took the submaps in.
+      double threshold = std::min(global_matcher_options.max_mean_abs_tsdf_m,
+                                  (1.0 + options.global_ambiguity_ratio) * g.best_score.load());
+      if (first_pass) threshold = std::min(threshold, options.global_first_pass_fraction * global_matcher_options.max_mean_abs_tsdf_m);
+      // Second pass of a submap whose first pass is done and either counted or already searched as
+      // wide as now: the same outcome.
+      bool settled = false;
+      if (!first_pass && two_passes) {
+        const double first_threshold = g.first_threshold[i].load(std::memory_order_acquire);
+        settled = first_threshold >= 0.0 && (g.first_counted[i].load(std::memory_order_acquire) || first_threshold >= threshold);
+        if (settled) out = g.first_pass[i];
+      }
+      if (!stopping && !settled) {
+        if (const std::shared_ptr<const BranchAndBoundMatcher3d> matcher = global_matcher_for(t.slot, threshold)) {
+          Result<BranchAndBoundMatch3d> match = matcher->match(*g.points, t.seed, t.xy_m, t.z_m, 180.0);
+          if (match) {
+            out.failed = false;
+            out.match = *match;
+            if (counts(out.match)) {
+              double best = g.best_score.load();
+              while (out.match.score < best && !g.best_score.compare_exchange_weak(best, out.match.score)) {
+              }
+              if (first_pass) g.first_counted[i].store(true, std::memory_order_release);
+            }
+          }
+        }
+        if (first_pass) g.first_threshold[i].store(threshold, std::memory_order_release);
+      }
+      const double elapsed_s = thread_cpu_seconds() - start_s;
+      {
+        const std::lock_guard<std::mutex> lock(results_mutex);
+        search_cpu_s += elapsed_s;
+        global_search_cpu_s += elapsed_s;
+      }
+      if (g.done.fetch_add(1, std::memory_order_acq_rel) + 1 == items) {
+        // A submap settled in the first pass keeps that outcome (the same best leaf: its score was
+        // below every later threshold).
+        for (std::size_t k = 0; two_passes && k < n; ++k) {
+          if (g.first_counted[k].load(std::memory_order_acquire)) g.outcomes[k] = g.first_pass[k];
+        }
+        g.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - g.submitted).count();
+        const std::lock_guard<std::mutex> lock(results_mutex);
+        global_done.push_back(search);
+      }
+    }
+  }
+
+  // The matcher of one global search of one submap, pruning with `threshold`: built for it and dropped
+  // after it (not cached: memory stays within the cache bound plus one pyramid per worker).
+  std::shared_ptr<const BranchAndBoundMatcher3d> global_matcher_for(const std::shared_ptr<MatcherSlot>& slot, double threshold) {
+    {
+      const std::lock_guard<std::mutex> lock(slot->mutex);
+      if (slot->unusable || !slot->map) return nullptr;
+    }
+    BranchAndBoundMatcher3dOptions o = global_matcher_options;
+    o.max_mean_abs_tsdf_m = threshold;
+    try {
+      return std::make_shared<const BranchAndBoundMatcher3d>(*slot->map, o);
+    } catch (const std::invalid_argument&) {
+      return nullptr;
+    }
+  }
+
+  // A global match that may place the sweep (the matcher's acceptance, verification included, and the
+  // global thresholds).
+  bool counts(const BranchAndBoundMatch3d& m) const {
+    return m.accepted && m.score <= global_matcher_options.max_mean_abs_tsdf_m &&
+           m.overlap_fraction >= options.global_min_overlap_fraction;
+  }
+
+  // Takes the finished global searches (in sweep order), confirms or adopts their placements; returns
+  // the loop closures added.
+  std::size_t collect_global() {
+    std::vector<std::shared_ptr<GlobalSearch>> taken;
+    {
+      const std::lock_guard<std::mutex> lock(results_mutex);
+      taken.swap(global_done);
+    }
+    std::sort(taken.begin(), taken.end(), [](const auto& a, const auto& b) { return a->sweep < b->sweep; });
+    std::size_t added = 0;
+    for (const std::shared_ptr<GlobalSearch>& g : taken) {
+      global_in_flight = false;
+      ++global_searches;
+      last_global_search_wall_s = g->wall_s;
+      added += evaluate_global(*g);
+    }
+    return added;
+  }
+
+  std::size_t evaluate_global(const GlobalSearch& g) {
+    struct Placement {
+      Found found;
+      double score = 0.0;
+      Rigid3d T_world_local;
+    };
+    std::vector<Placement> counted;
+    const SweepRecord& sweep = sweeps[g.sweep];
+    {
+      const std::lock_guard<std::mutex> lock(results_mutex);
+      for (const GlobalSearch::Outcome& out : g.outcomes) {
+        if (out.failed) {
+          ++failed_searches;
+        } else {
+          ++searches;
+        }
+      }
+    }
+    std::size_t rejected_here = 0;
+    for (std::size_t i = 0; i < g.targets.size(); ++i) {
+      const GlobalSearch::Outcome& out = g.outcomes[i];
+      if (out.failed) continue;
+      const BranchAndBoundMatch3d& m = out.match;
+      if (!counts(m) || m.score > (1.0 + options.global_ambiguity_ratio) * g.best_score.load()) {
+        ++rejected_here;
+        continue;
+      }
+      const std::size_t t = g.targets[i].submap;
+      const Rigid3d T_world_base = graph.pose(submaps[t].graph_node) * m.T_submap_sensor;
+      counted.push_back({Found{g.sweep, t, m.T_submap_sensor, true}, m.score, T_world_base * sweep.T_local_base.inverse()});
+    }
+    {
+      const std::lock_guard<std::mutex> lock(results_mutex);
+      rejected += rejected_here;
+    }
+    if (!wants_global_search()) {  // tracking came back meanwhile (a windowed search matched)
+      global_candidate.reset();
+      return 0;
+    }
+    if (counted.empty()) {
+      global_candidate.reset();  // confirmations must be consecutive
+      return 0;
+    }
+    // Lowest score, ties to the lower submap index (the targets may be in another order).
+    const auto best = std::min_element(counted.begin(), counted.end(), [](const Placement& a, const Placement& b) {
+      return std::tie(a.score, a.found.submap) < std::tie(b.score, b.found.submap);
+    });
+    std::vector<Found> agreeing;
+    for (const Placement& p : counted) {
+      if (placements_agree(p.T_world_local, best->T_world_local, options)) {
+        agreeing.push_back(p.found);
+      } else if (p.score <= (1.0 + options.global_ambiguity_ratio) * best->score) {
+        ++global_ambiguous;
+        global_candidate.reset();
+        return 0;
+      }
+    }
+    if (global_candidate && placements_agree(global_candidate->T_world_local, best->T_world_local, options)) {
+      ++global_candidate->confirmations;
+      global_candidate->T_world_local = best->T_world_local;  // the newer one: less odometry since
+    } else {
+      global_candidate = GlobalCandidate{best->T_world_local, 1, {}};
+    }
+    std::sort(agreeing.begin(), agreeing.end(), [](const Found& a, const Found& b) { return a.submap < b.submap; });
+    global_candidate->matches.insert(global_candidate->matches.end(), agreeing.begin(), agreeing.end());
+    if (global_candidate->confirmations < options.global_confirmations) return 0;
+    return adopt_global_candidate();
+  }
+
+  // The confirmed placement: the local frame is moved there and its matches become loop closures.
+  std::size_t adopt_global_candidate() {
+    const GlobalCandidate fix = std::move(*global_candidate);
+    global_candidate.reset();
+    awaiting_first_fix = false;
+    searches_without_match = 0;
+    ++global_fixes;
+    T_world_local = fix.T_world_local;
+    for (std::size_t i = first_own_sweep; i < sweeps.size(); ++i) {
+      graph.set_pose(sweeps[i].graph_node, T_world_local * sweeps[i].T_local_base);
+    }
+    if (background) {
+      // A solve of the old placement would move the nodes back when it returns: it is discarded.
+      if (background->busy()) {
+        stale_background_solve = true;
+      } else {
+        (void)background->take_result();
+      }
+    }
+    for (const Found& f : fix.matches) add_loop_closure(f);
+    loop_closures += fix.matches.size();
+    return fix.matches.size();
+  }
+
+  void add_loop_closure(const Found& f) {
+    SweepRecord& sweep = sweeps[f.sweep];
+    if (!sweep.matched && f.sweep >= first_own_sweep && localizing()) ++localization_matched_sweeps;
+    sweep.matched = true;
+    PoseGraphConstraint3d c;
+    c.from_node = submaps[f.submap].graph_node;
+    c.to_node = sweep.graph_node;
+    c.T_from_to = f.T_submap_base;
+    c.information = information(options.loop_closure_translation_weight, options.loop_closure_rotation_weight);
+    c.kind = PoseGraphConstraintKind3d::kLoopClosure;
+    graph.add_constraint(c);
   }
 
   // A subset of the finished submap's sweeps, evenly spread (centres of equal shares).
@@ -559,16 +915,7 @@ struct GlobalSlam3d::Impl {
       searches_without_match = f.accepted ? 0 : searches_without_match + 1;
       if (!f.accepted) continue;
       ++added;
-      SweepRecord& sweep = sweeps[f.sweep];
-      if (!sweep.matched && f.sweep >= first_own_sweep && localizing()) ++localization_matched_sweeps;
-      sweep.matched = true;
-      PoseGraphConstraint3d c;
-      c.from_node = submaps[f.submap].graph_node;
-      c.to_node = sweep.graph_node;
-      c.T_from_to = f.T_submap_base;
-      c.information = information(options.loop_closure_translation_weight, options.loop_closure_rotation_weight);
-      c.kind = PoseGraphConstraintKind3d::kLoopClosure;
-      graph.add_constraint(c);
+      add_loop_closure(f);
     }
     loop_closures += added;
     return added;
@@ -590,6 +937,12 @@ struct GlobalSlam3d::Impl {
   }
 
   void take_background_result() {
+    if (stale_background_solve) {
+      if (background->busy()) return;
+      (void)background->take_result();  // solved before a global fix (a failed solve leaves nothing)
+      stale_background_solve = false;
+      return;
+    }
     std::optional<std::vector<Rigid3d>> poses = background->take_result();
     if (!poses) return;
     ++optimizations;
@@ -618,6 +971,7 @@ struct GlobalSlam3d::Impl {
       take_background_result();
     }
     pending_closures += collect_found();
+    pending_closures += collect_global();
     if (loop_closures > 0) optimize_now();  // localisation: this session's closures only
     sweeps_since_solve = 0;
     return trajectory();
@@ -631,6 +985,7 @@ struct GlobalSlam3d::Impl {
   }
 
   const GlobalSlam3dOptions options;
+  BranchAndBoundMatcher3dOptions global_matcher_options;  // on the stored levels (map_level 0)
   PoseGraph3d graph;
   std::unique_ptr<BackgroundPoseGraphOptimizer3d> background;  // null in lockstep
   std::vector<SweepRecord> sweeps;
@@ -645,6 +1000,14 @@ struct GlobalSlam3d::Impl {
   std::size_t localization_searched_sweeps = 0;
   std::size_t localization_matched_sweeps = 0;
   std::size_t relocalizations = 0;
+  bool awaiting_first_fix = false;  // unknown_initial_pose: no global fix yet
+  bool global_in_flight = false;    // a global search submitted and its outcome not yet taken
+  std::optional<GlobalCandidate> global_candidate;
+  bool stale_background_solve = false;  // the running background solve predates a global fix
+  std::size_t global_searches = 0;
+  std::size_t global_fixes = 0;
+  std::size_t global_ambiguous = 0;
+  double last_global_search_wall_s = 0.0;
   std::size_t sweeps_since_solve = 0;
   std::size_t pending_closures = 0;  // added since the last solve request
   std::size_t loop_closures = 0;
@@ -656,6 +1019,8 @@ struct GlobalSlam3d::Impl {
   std::atomic<bool> stopping = false;
   mutable std::mutex results_mutex;  // guards the members below, written by the workers
   std::vector<Found> found;
+  std::vector<std::shared_ptr<GlobalSearch>> global_done;
+  double global_search_cpu_s = 0.0;
   std::size_t searches = 0;
   std::size_t rejected = 0;
   std::size_t failed_searches = 0;
@@ -728,7 +1093,12 @@ GlobalSlam3dStatistics GlobalSlam3d::statistics() const {
   s.localization_searched_sweeps = m.localization_searched_sweeps;
   s.localization_matched_sweeps = m.localization_matched_sweeps;
   s.relocalizations = m.relocalizations;
+  s.global_searches = m.global_searches;
+  s.global_fixes = m.global_fixes;
+  s.global_ambiguous = m.global_ambiguous;
+  s.last_global_search_wall_s = m.last_global_search_wall_s;
   const std::lock_guard<std::mutex> lock(m.results_mutex);
+  s.global_search_cpu_s = m.global_search_cpu_s;
   s.searches = m.searches;
   s.rejected = m.rejected;
   s.failed_searches = m.failed_searches;

@@ -4,7 +4,8 @@
 // summary reports; a second cairnd loads it with localize and an initial pose 0.5 m / 4 deg off and
 // replays the first 24 s of the same course (what the finished submaps cover, as localization_3d_test
 // does offline): sweeps are matched against the map, the start offset is gone (its optimised poses lie
-// on the mapped ones) and the trajectory follows the ground truth. A corrupt or missing state file
+// on the mapped ones) and the trajectory follows the ground truth; a third, with no initial pose, is placed
+// by the global search and lies on the mapped poses too. A corrupt or missing state file
 // stops start-up with a message naming it; the command-line overrides (--load-state, --localize) do the
 // same as the profile's keys.
 #include <gtest/gtest.h>
@@ -162,6 +163,34 @@ TEST(CairndState, SavesTheStateAtShutdownAndLocalisesALaterRunInIt) {
               e->translation_m.rmse);
   EXPECT_LT(worst_to_map_m, kWorstToMapM);  // the 0.5 m / 4 deg start offset is gone
   EXPECT_LT(e->translation_m.rmse, kAteRmseBoundM);
+
+  // No initial pose: the global search over the loaded submaps places the start (two consecutive
+  // searches must agree), and every pose then lies on the mapped one as above.
+  const fs::path global_profile =
+      write_profile(dir, "global-profile", "  load_state: loops.state\n  localize: true\n");
+  ASSERT_EQ(replay(dir, "global", global_profile, dir / "localize.mcap"), 0) << read_file(dir / "global" / "cairnd.err");
+  const nlohmann::json global_summary = nlohmann::json::parse(read_file(dir / "global" / "summary.json"));
+  ASSERT_TRUE(global_summary.contains("loop_closure")) << global_summary.dump(2);
+  const auto& g = global_summary["loop_closure"];
+  EXPECT_GE(g["global_searches"].get<int>(), 2);
+  EXPECT_EQ(g["global_fixes"].get<int>(), 1);
+  const mapping::Trajectory3d global_poses = read_trajectory(dir / "global" / "trajectory_optimized.tum");
+  ASSERT_GT(global_poses.size(), 15U);
+  double worst_global_m = 0.0;
+  std::size_t compared_global = 0;
+  for (const mapping::StampedPose3d& p : global_poses) {
+    const auto q = std::find_if(mapped_poses.begin(), mapped_poses.end(), [&](const mapping::StampedPose3d& m) {
+      return std::abs((m.stamp - p.stamp).to_seconds()) < 0.005;
+    });
+    if (q == mapped_poses.end()) continue;
+    ++compared_global;
+    worst_global_m = std::max(worst_global_m, (q->T_world_sensor.translation() - p.T_world_sensor.translation()).norm());
+  }
+  std::printf("global start: %d searches, %d fixes, %.2f CPU-s; worst distance to the mapped poses %.3f m over %zu\n",
+              g["global_searches"].get<int>(), g["global_fixes"].get<int>(), g["global_search_cpu_s"].get<double>(),
+              worst_global_m, compared_global);
+  EXPECT_GE(compared_global + 2, global_poses.size());
+  EXPECT_LT(worst_global_m, kWorstToMapM);
 
   // Continuing the map (--load-state on the command line, no localize) with a replay of the course's
   // first 4 s: every sweep is already in the loaded graph, so none is added and the outputs are the

@@ -292,8 +292,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
       mo.save_state = l.save_state;
       if (l.localize) {
         mo.loop_closure->mode = mapping::GlobalSlam3dMode::kLocalization;
-        mo.loop_closure->initial_T_world_local = Rigid3d::from_translation_rpy(
-            {l.initial_pose[0], l.initial_pose[1], l.initial_pose[2]}, 0.0, 0.0, l.initial_pose[3] * std::numbers::pi / 180.0);
+        if (const std::optional<std::array<double, 4>>& pose = l.initial_pose) {
+          mo.loop_closure->initial_T_world_local = Rigid3d::from_translation_rpy(
+              {(*pose)[0], (*pose)[1], (*pose)[2]}, 0.0, 0.0, (*pose)[3] * std::numbers::pi / 180.0);
+        } else {
+          search_globally_for_the_start(*mo.loop_closure);
+        }
       }
     }
     mapping_odometry = mo;

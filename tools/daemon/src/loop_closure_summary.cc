@@ -19,7 +19,11 @@ nlohmann::json loop_closure_summary_json(const mapping::GlobalSlam3dStatistics& 
           {"localization_sweeps", s.localization_sweeps},
           {"localization_searched_sweeps", s.localization_searched_sweeps},
           {"localization_matched_sweeps", s.localization_matched_sweeps},
-          {"relocalizations", s.relocalizations}};
+          {"relocalizations", s.relocalizations},
+          {"global_searches", s.global_searches},
+          {"global_fixes", s.global_fixes},
+          {"global_ambiguous", s.global_ambiguous},
+          {"global_search_cpu_s", s.global_search_cpu_s}};
 }
 
 nlohmann::json loop_closure_summary_json(const mapping::GlobalSlam3dStatistics& statistics,

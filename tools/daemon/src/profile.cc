@@ -653,7 +653,11 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
       map->fail_at("localize", map->describe("localize") + " is true but there is no map to localise in",
                    "load_state: PATH of a saved 3D SLAM state");
     }
-    l.initial_pose = map->optional_array<double, 4>("initial_pose", l.initial_pose, {-1e6, 1e6});
+    if (map->has("initial_pose")) {
+      l.initial_pose = map->optional_array<double, 4>("initial_pose", std::array<double, 4>{}, {-1e6, 1e6});
+    }
+    l.global_search_after_rejections =
+        map->optional<std::int32_t>("global_search_after_rejections", l.global_search_after_rejections, {0, 100000});
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("dds")) {

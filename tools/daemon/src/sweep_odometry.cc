@@ -49,8 +49,17 @@ mapping::GlobalSlam3dOptions global_slam_3d_options(const LoopClosureOptions& l)
   o.matcher.min_verified_fraction = l.min_verified_fraction;
   o.pose_graph.huber_scale = l.huber_scale;
   o.optimize_every_n_sweeps = static_cast<std::size_t>(l.optimize_every_n_sweeps);
+  o.global_search_after_rejections = static_cast<std::size_t>(l.global_search_after_rejections);
+  // A map-wide search meets more look-alikes than a windowed one, so its matches must score at most half
+  // the windowed threshold (sim course: true placements 0.13-0.16 against 0.8), which also prunes most of
+  // the search; yaw in 1 deg steps (the automatic step of 100 m beams is ~0.2 deg). Used only by global
+  // searches (a lost robot, or an unknown start).
+  o.global_max_mean_abs_tsdf_m = 0.5 * o.matcher.max_mean_abs_tsdf_m;
+  o.global_angular_step_deg = 1.0;
   return o;
 }
+
+void search_globally_for_the_start(mapping::GlobalSlam3dOptions& o) { o.unknown_initial_pose = true; }
 
 Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar) {
   if (!lidar.actuated_mount) return lidar.T_base_sensor.translation();

@@ -54,6 +54,42 @@
 // plus that window). Search outcomes are taken in (sweep, submap) order on the calling thread, so
 // lockstep localisation is as reproducible as lockstep mapping. trajectory() and trajectory_stamps()
 // hold this session's sweeps only.
+// Global search (thesis 5.6.2: relocalisation after the robot was lost, no prior needed): with
+// unknown_initial_pose (until the first fix, no windowed search runs: its estimate means nothing), or
+// once global_search_after_rejections searches in a row failed, the next searched sweep is matched
+// against EVERY loaded finished submap. Each submap's window is centred on the box of the positions of
+// the loaded sweeps inserted into it (in the submap frame), half-widths that box's half-extent plus
+// global_search_margin_xy_m / _z_m (xy capped at global_max_window_xy_m, which bounds the number of
+// branch-and-bound roots: (2w / (r 2^(depth-1)))^2 per yaw step), the full 360 deg of yaw, roll and
+// pitch from the sweep's gravity-aligned estimate.
+// Cost: how long a map-wide search takes is set by pruning, so global searches use a matcher of their
+// own on the submap's stored levels (built per submap search and dropped after it: not cached, not in
+// matchers_built; memory stays within the cache bound plus one pyramid per worker). It prunes with
+// the global threshold and with (1 + global_ambiguity_ratio) x the best counted score of the submaps
+// searched so far (nothing above that can change the outcome; the outcome is filtered the same way
+// afterwards, so it does not depend on the order the workers took the submaps in), and steps yaw by
+// global_angular_step_deg / uses global_depth if set. Two passes: first every submap at
+// global_first_pass_fraction x the threshold (a true placement usually passes it, and its score then
+// prunes the rest hard), then at the full threshold only the submaps the first pass neither matched
+// nor already searched that wide (such a submap has the same best leaf under any later threshold).
+// While a placement waits for confirmation, the submaps near it are searched first.
+// Decision: a submap's best match counts if the matcher accepts it (verification included) and it
+// passes the stricter global thresholds (global_max_mean_abs_tsdf_m, _min_overlap_fraction): a
+// map-wide search meets far more look-alike places than a local one. The lowest counted score (ties:
+// lower submap index) is the candidate placement (the T_world_local it implies); if a distinct
+// placement (differing by more than global_agreement_m / _deg) scores at most (1 +
+// global_ambiguity_ratio) times that, the search is ambiguous and gives nothing (a ratio, because
+// scores scale with the truncation distance of the searched level). A candidate is adopted only when
+// global_confirmations consecutive global searches (different sweeps, odometry between them) agree:
+// branch and bound reports only the best pose of each submap, so a rival placement inside one submap
+// (a repeated corridor, a symmetric room) escapes the ratio test, while a wrong fix rarely agrees with
+// one made from another viewpoint, and a wrong fix is worse than none.
+// Adopting sets T_world_local, re-seeds this session's sweep nodes with it and adds the agreeing
+// matches as loop closures (then solved as usual). One global search is in flight at a time; its
+// submaps are handed out to up to search_pool.num_threads pool jobs (add_sweep() never waits for it),
+// and its outcome is taken like the other searches' (lockstep: at a solve point, after all searches,
+// so lockstep runs stay reproducible). A background solve requested before a fix is discarded when it
+// returns (its poses come from the old placement).
 //
 // Frames: "local" is the odometry frame of the producer, "world" the optimised map frame (node 0, the
 // first sweep or submap seen, is held fixed, so world starts equal to local; in localisation "world" is
@@ -109,6 +145,21 @@ struct GlobalSlam3dOptions {
   std::size_t relocalization_after_rejections = 10;  // searches in a row without a match; 0 = never relocalise
   double relocalization_window_xy_m = 6.0;     // half-widths of the relocalisation search
   double relocalization_window_deg = 45.0;
+  // Global search (localisation only; see the contract at the top).
+  bool unknown_initial_pose = false;           // place the new local frame by the global search (initial_T_world_local unused)
+  std::size_t global_search_after_rejections = 0;  // searches in a row without a match before a global one; 0 = never
+  double global_search_margin_xy_m = 2.0;      // added to the half-extent of a submap's sweep positions
+  double global_search_margin_z_m = 0.3;
+  double global_max_window_xy_m = 20.0;        // cap of a submap's xy half-width (bounds time)
+  double global_max_mean_abs_tsdf_m = 0.0;     // stricter score threshold of global matches; 0 = matcher's
+  double global_min_overlap_fraction = 0.0;    // stricter overlap of global matches; 0 = matcher's
+  double global_angular_step_deg = 0.0;        // yaw step of global searches; 0 = matcher's
+  double global_first_pass_fraction = 0.5;     // first pass over all submaps at this x the threshold; 0 = one pass
+  int global_depth = 0;                        // pyramid heights of global searches; 0 = matcher's
+  double global_ambiguity_ratio = 0.5;         // a distinct placement scoring <= (1 + this) x the best: no fix
+  std::size_t global_confirmations = 2;        // consecutive agreeing global searches before a fix; >= 1
+  double global_agreement_m = 0.5;             // placements (T_world_local) this close agree ...
+  double global_agreement_deg = 5.0;           // ... (and differ from distinct ones)
 };
 
 struct GlobalSlam3dStatistics {
@@ -132,12 +183,18 @@ struct GlobalSlam3dStatistics {
   std::size_t localization_searched_sweeps = 0;  // ... of them matched against the map (searches submitted)
   std::size_t localization_matched_sweeps = 0;   // ... of them with at least one accepted match
   std::size_t relocalizations = 0;   // sweeps searched with the relocalisation window
+  std::size_t global_searches = 0;   // sweeps matched against every loaded submap (outcome taken)
+  std::size_t global_fixes = 0;      // placements adopted from global searches
+  std::size_t global_ambiguous = 0;  // global searches given up: a distinct placement scored about as well
+  double global_search_cpu_s = 0.0;  // worker CPU time of the global searches (also in search_cpu_s)
+  double last_global_search_wall_s = 0.0;  // submission to last submap searched, of the newest global search
 };
 
 class GlobalSlam3d {
  public:
   // Throws std::invalid_argument for inconsistent options (non-positive weights, negative voxel,
-  // optimize_every_n_sweeps = 0, invalid pool or pose-graph options). Matcher options can only be
+  // optimize_every_n_sweeps = 0, invalid pool or pose-graph options, negative global margins or
+  // thresholds, global_confirmations = 0). Matcher options can only be
   // checked against a submap's map: if they do not fit it (e.g. map_level beyond its levels), that
   // submap's searches fail and are counted in failed_searches.
   explicit GlobalSlam3d(const GlobalSlam3dOptions& options);

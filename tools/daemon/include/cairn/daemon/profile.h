@@ -217,7 +217,12 @@ struct LoopClosureOptions {
   std::filesystem::path save_state;         // written atomically at shutdown, after the final optimisation; empty: none
   std::filesystem::path load_state;         // loaded at start-up: mapping continues in it, or localises (localize)
   bool localize = false;                    // localise in the frozen loaded map; needs load_state
-  std::array<double, 4> initial_pose{};     // localisation seed: x_m, y_m, z_m, yaw_deg of the odometry frame in the map
+  // Localisation seed: x_m, y_m, z_m, yaw_deg of the odometry frame in the map; absent: the start is
+  // unknown and a global search over every loaded submap places it.
+  std::optional<std::array<double, 4>> initial_pose;
+  // Localisation: after this many windowed searches in a row found nothing (the robot is lost), search
+  // the whole map again; 0 = never.
+  std::int32_t global_search_after_rejections = 0;
 };
 
 // The DDS outlet (tools/daemon/dds_outlet.h): ROS 2-compatible topics on Cyclone DDS.

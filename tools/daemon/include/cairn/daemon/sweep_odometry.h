@@ -53,6 +53,8 @@ struct SweepOdometryOptions {
 SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const SourceOptions& imu);
 // The profile's `loop_closure` section as GlobalSlam3d options (cairnd and `cairn map`).
 mapping::GlobalSlam3dOptions global_slam_3d_options(const LoopClosureOptions& loop_closure);
+// Localisation without an initial pose (cairnd and `cairn map`): the global search places the start.
+void search_globally_for_the_start(mapping::GlobalSlam3dOptions& options);
 // Where the lidar's rays start in the base frame: its mount, or for an actuated mount the sensor's
 // position at θ = 0 (it stays within the actuator's radius of it).
 Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar);
