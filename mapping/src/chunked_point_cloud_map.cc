@@ -16,6 +16,14 @@ void copy_voxels(const VoxelPointCloudAccumulator& voxels, PointCloud& out) {
   }
 }
 
+// The assembled map's filter: the chunks' voxel size and max_points, no range filter (chunk clouds are in
+// their anchor's frame: ranges were applied on insertion).
+VoxelAccumulatorOptions assembly_options(VoxelAccumulatorOptions o) {
+  o.min_range_m = 0.0;
+  o.max_range_m = std::numeric_limits<double>::infinity();
+  return o;
+}
+
 }  // namespace
 
 ChunkedPointCloudMap::ChunkedPointCloudMap(const ChunkedPointCloudMapOptions& options) : options_(options) {
@@ -39,16 +47,16 @@ void ChunkedPointCloudMap::insert(std::size_t sweep_index, const PointCloud& clo
 
 void ChunkedPointCloudMap::seal(Chunk& chunk) const {
   if (!chunk.open) return;
-  copy_voxels(*chunk.open, chunk.sealed);
+  auto sealed = std::make_shared<PointCloud>();
+  copy_voxels(*chunk.open, *sealed);
+  chunk.sealed = std::move(sealed);
   chunk.open.reset();
 }
 
-VoxelPointCloudAccumulator ChunkedPointCloudMap::assemble(
-    const std::function<std::optional<Rigid3d>(std::size_t)>& T_world_anchor) const {
-  VoxelAccumulatorOptions o = options_.voxels;
-  o.min_range_m = 0.0;  // chunk clouds are in their anchor's frame: ranges were applied on insertion
-  o.max_range_m = std::numeric_limits<double>::infinity();
-  VoxelPointCloudAccumulator out(o);
+VoxelPointCloudAccumulator ChunkedPointCloudMap::assemble(const ChunkPlacement& T_world_anchor,
+                                                          std::size_t reserve_voxels) const {
+  VoxelPointCloudAccumulator out(assembly_options(options_.voxels));
+  if (reserve_voxels > 0) out.reserve(reserve_voxels);
   PointCloud open_points;
   for (const Chunk& c : chunks_) {
     const std::optional<Rigid3d> T = T_world_anchor(c.anchor_sweep_index);
@@ -57,15 +65,41 @@ VoxelPointCloudAccumulator ChunkedPointCloudMap::assemble(
       copy_voxels(*c.open, open_points);
       out.insert(open_points, *T);
     } else {
-      out.insert(c.sealed, *T);
+      out.insert(*c.sealed, *T);
     }
+  }
+  return out;
+}
+
+ChunkedPointCloudMap::Snapshot ChunkedPointCloudMap::snapshot() const {
+  Snapshot s;
+  s.voxels_ = options_.voxels;
+  s.chunks_.reserve(chunks_.size());
+  for (const Chunk& c : chunks_) {
+    if (c.open) {
+      auto open = std::make_shared<PointCloud>();
+      copy_voxels(*c.open, *open);
+      s.chunks_.push_back({c.anchor_sweep_index, std::move(open)});
+    } else {
+      s.chunks_.push_back({c.anchor_sweep_index, c.sealed});
+    }
+  }
+  return s;
+}
+
+VoxelPointCloudAccumulator ChunkedPointCloudMap::Snapshot::assemble(const ChunkPlacement& T_world_anchor,
+                                                                    std::size_t reserve_voxels) const {
+  VoxelPointCloudAccumulator out(assembly_options(voxels_));
+  if (reserve_voxels > 0) out.reserve(reserve_voxels);
+  for (const Chunk& c : chunks_) {
+    if (const std::optional<Rigid3d> T = T_world_anchor(c.anchor_sweep_index)) out.insert(*c.points, *T);
   }
   return out;
 }
 
 std::size_t ChunkedPointCloudMap::point_count() const {
   std::size_t n = 0;
-  for (const Chunk& c : chunks_) n += c.open ? c.open->size() : c.sealed.size();
+  for (const Chunk& c : chunks_) n += c.open ? c.open->size() : c.sealed->size();
   return n;
 }
 
@@ -75,7 +109,7 @@ std::size_t ChunkedPointCloudMap::memory_bytes() const {
     if (c.open) {
       bytes += c.open->stats().memory_bytes;
     } else {
-      bytes += c.sealed.size() * (sizeof(Eigen::Vector3f) + sizeof(std::int64_t) + sizeof(float) + sizeof(std::uint16_t));
+      bytes += c.sealed->size() * (sizeof(Eigen::Vector3f) + sizeof(std::int64_t) + sizeof(float) + sizeof(std::uint16_t));
     }
   }
   return bytes;

@@ -24,6 +24,7 @@ std::string error_of(const fs::path& path) { return cairn::testing::profile_load
 TEST(ProfileLoopClosure, OffByDefault) {
   const RobotProfile p = load_robot_profile(write_profile("default", ""));
   EXPECT_FALSE(p.loop_closure.enabled);
+  EXPECT_DOUBLE_EQ(p.loop_closure.live_map_period_s, 15.0);
 }
 
 TEST(ProfileLoopClosure, KeysAreReadAndBecomeGlobalSlamOptions) {
@@ -40,10 +41,12 @@ TEST(ProfileLoopClosure, KeysAreReadAndBecomeGlobalSlamOptions) {
   min_verified_fraction: 0.6
   huber_scale: 12
   optimize_every_n_sweeps: 7
+  live_map_period_s: 4.5
 )"));
   const LoopClosureOptions& l = p.loop_closure;
   EXPECT_TRUE(l.enabled);
   EXPECT_EQ(l.search_threads, 3);
+  EXPECT_DOUBLE_EQ(l.live_map_period_s, 4.5);
   const mapping::GlobalSlam3dOptions o = global_slam_3d_options(l);
   EXPECT_EQ(o.search_pool.num_threads, 3);
   EXPECT_DOUBLE_EQ(o.max_constraint_distance_m, 25.0);
@@ -69,6 +72,8 @@ TEST(ProfileLoopClosure, UnknownKeysAndOutOfRangeValuesNameTheLine) {
   EXPECT_NE(window.find("search_window_xy_m"), std::string::npos) << window;
   const std::string fraction = error_of(write_profile("fraction", "loop_closure:\n  min_verified_fraction: 1.5\n"));
   EXPECT_NE(fraction.find("min_verified_fraction"), std::string::npos) << fraction;
+  const std::string period = error_of(write_profile("period", "loop_closure:\n  live_map_period_s: -1\n"));
+  EXPECT_NE(period.find("live_map_period_s"), std::string::npos) << period;
 }
 
 }  // namespace

@@ -290,6 +290,7 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
       const LoopClosureOptions& l = p.profile.loop_closure;
       mo.load_state = l.load_state;
       mo.save_state = l.save_state;
+      mo.live_map_period_s = l.live_map_period_s;
       if (l.localize) {
         mo.loop_closure->mode = mapping::GlobalSlam3dMode::kLocalization;
         if (const std::optional<std::array<double, 4>>& pose = l.initial_pose) {
@@ -665,7 +666,10 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
     j["map"] = {{"sweeps", m.sweeps}, {"points_in", m.points_in}, {"points_inserted", m.points_inserted},
                 {"voxels", m.voxels}, {"voxel_size_m", p.profile.mapping.voxel_size_m},
                 {"file", p.mapping_stage->map_written() ? "map.ply" : ""}, {"sweeps_at_origin", m.sweeps_at_origin},
-                {"sweeps_at_odometry_pose", m.sweeps_registered}, {"sweeps_not_mapped", m.sweeps_not_mapped}};
+                {"sweeps_at_odometry_pose", m.sweeps_registered}, {"sweeps_not_mapped", m.sweeps_not_mapped},
+                {"live_map_reassemblies", m.live_map_reassemblies},
+                {"live_map_reassembly_max_s", m.live_map_reassembly_max_s},
+                {"live_map_reassembly_total_s", m.live_map_reassembly_total_s}};
   }
   if (p.mapping_stage) {
     if (const std::optional<mapping::GlobalSlam3dStatistics> l = p.mapping_stage->loop_closure_stats()) {

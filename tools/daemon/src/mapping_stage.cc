@@ -33,8 +33,8 @@ MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, O
       sweeps_(sweeps),
       map_path_(std::move(map_path)),
       odometry_(std::move(odometry)),
-      accumulator_(accumulator_options(options)) {
-  accumulator_.reserve(1 << 20);
+      accumulator_(accumulator_options(options)),
+      voxel_options_(accumulator_options(options)) {
   if (odometry_ && odometry_->loop_closure) {
     if (odometry_->load_state.empty()) {
       slam_ = std::make_unique<mapping::GlobalSlam3d>(*odometry_->loop_closure);
@@ -55,16 +55,27 @@ MappingStage::MappingStage(const MappingOptions& options, BoundedQueue& input, O
                               state_files_.localized ? "localising in it" : "continuing after its last sweep");
     }
     state_files_.saved = odometry_->save_state;
-    if (!map_path_.empty()) {
-      mapping::ChunkedPointCloudMapOptions chunks;
-      chunks.voxels = accumulator_options(options);
-      chunks_ = std::make_unique<mapping::ChunkedPointCloudMap>(chunks);
-    }
+    live_map_optimizations_ = slam_->statistics().optimizations;  // a loaded state's count
+    if (!map_path_.empty()) make_live_map();
+  } else {
+    accumulator_.reserve(1 << 20);
   }
   if (odometry_ && !odometry_->trajectory_path.empty()) {
     trajectory_.open(odometry_->trajectory_path, std::ios::out | std::ios::trunc);
     if (!trajectory_) throw std::runtime_error("cannot write the trajectory " + odometry_->trajectory_path.string());
   }
+}
+
+void MappingStage::make_live_map() {
+  LiveWorldMapOptions o;
+  o.chunks.voxels = voxel_options_;
+  o.initial_reserve_voxels = 1 << 20;
+  live_map_ = std::make_unique<LiveWorldMap>(o);
+}
+
+void MappingStage::set_observer(CloudObserver* observer) {
+  observer_ = observer;
+  if (observer_ != nullptr && slam_ && !live_map_) make_live_map();
 }
 
 bool MappingStage::poll_once(StageMetrics& metrics) {
@@ -102,43 +113,51 @@ bool MappingStage::poll_once(StageMetrics& metrics) {
 }
 
 void MappingStage::map_at_origin(const LidarSweep& sweep, Time now) {
-  const mapping::VoxelInsertCounts counts = accumulator_.insert(sweep.cloud, sweep.T_base_sensor);
+  // With loop closure: the base at the odometry frame's origin, in the live map only (no pose-graph node).
+  const mapping::VoxelInsertCounts counts =
+      live_map_ ? live_map_->insert(std::nullopt, sweep.cloud, sweep.T_base_sensor, slam_->T_world_local())
+                : accumulator_.insert(sweep.cloud, sweep.T_base_sensor);
   sweeps_at_origin_.fetch_add(1, std::memory_order_relaxed);
   points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
   points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
-  voxels_.store(accumulator_.size(), std::memory_order_relaxed);
+  voxels_.store(map().size(), std::memory_order_relaxed);
   last_frame_time_ = sweep.cloud.frame_time;
   if (observer_ != nullptr) observer_->on_sweep(sweep.cloud);
   offer_map(now);
 }
 
 void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
-  const mapping::VoxelInsertCounts counts = accumulator_.insert(r.compensated, r.result.T_local_base);
-  sweeps_registered_.fetch_add(1, std::memory_order_relaxed);
-  points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
-  points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
-  voxels_.store(accumulator_.size(), std::memory_order_relaxed);
   last_frame_time_ = r.result.time;
   if (trajectory_.is_open()) {
     trajectory_ << mapping::format_tum_trajectory({{r.result.time, r.result.T_local_base}});
     trajectory_.flush();  // a killed daemon keeps every pose written so far
   }
   Rigid3d T_world_local;
+  std::optional<std::size_t> chunk_index;  // the sweep's index in slam_->trajectory(); nullopt: none
   if (slam_) {
     // Continued mapping: a sweep up to the last loaded one is already in the graph (placed by its stamp).
     if (!loaded_stamps_.empty() && r.result.time <= loaded_stamps_.back()) {
       ++state_files_.skipped_sweeps;
       const auto loaded = std::lower_bound(loaded_stamps_.begin(), loaded_stamps_.end(), r.result.time);
-      if (chunks_ && loaded != loaded_stamps_.end() && *loaded == r.result.time) {
-        chunks_->insert(static_cast<std::size_t>(loaded - loaded_stamps_.begin()), r.compensated, r.result.T_local_base);
+      if (loaded != loaded_stamps_.end() && *loaded == r.result.time) {
+        chunk_index = static_cast<std::size_t>(loaded - loaded_stamps_.begin());
       }
     } else {
       slam_->add_sweep(r.result.time, r.result.T_local_base, r.compensated.positions(), r.result.inserted_into);
-      if (chunks_) chunks_->insert(trajectory_offset_ + sweeps_given_, r.compensated, r.result.T_local_base);
+      chunk_index = trajectory_offset_ + sweeps_given_;
       ++sweeps_given_;
     }
     T_world_local = slam_->T_world_local();
   }
+  // In the world frame of the poses published below (identity without loop closure).
+  const mapping::VoxelInsertCounts counts =
+      live_map_ ? live_map_->insert(chunk_index, r.compensated, r.result.T_local_base, T_world_local)
+                : accumulator_.insert(r.compensated, T_world_local * r.result.T_local_base);
+  sweeps_registered_.fetch_add(1, std::memory_order_relaxed);
+  points_inserted_.fetch_add(counts.inserted, std::memory_order_relaxed);
+  points_rejected_.fetch_add(counts.total() - counts.inserted, std::memory_order_relaxed);
+  if (slam_) follow_optimizations(now);
+  voxels_.store(map().size(), std::memory_order_relaxed);
   if (observer_ != nullptr) {
     observer_->on_sweep(r.compensated);
     std::optional<Rigid3d> T_world_odom;
@@ -148,8 +167,40 @@ void MappingStage::map_registered(const RegisteredSweep& r, Time now) {
   offer_map(now);
 }
 
+// After an optimisation the live map is rebuilt at the optimised poses (with an observer: nobody else
+// reads it before finish()); one rebuild at a time, so a newer optimisation waits for the running one.
+// Returns whether a finished rebuild was swapped in.
+bool MappingStage::follow_optimizations(Time now) {
+  if (!live_map_ || observer_ == nullptr) return false;
+  const bool swapped = live_map_->poll();
+  const LiveWorldMapStats& s = live_map_->stats();
+  if (swapped) {
+    logger("mapping")->debug("live map re-assembled from {} chunks: {} voxels, {:.3f} s on the worker, {:.1f} ms swap",
+                             s.last_reassembly_chunks, live_map_->map().size(), s.last_reassembly_s, 1e3 * s.last_swap_s);
+  }
+  live_map_reassemblies_.store(s.reassemblies, std::memory_order_relaxed);
+  live_map_reassembly_max_s_.store(s.max_reassembly_s, std::memory_order_relaxed);
+  live_map_reassembly_total_s_.store(s.total_reassembly_s, std::memory_order_relaxed);
+  if (live_map_->reassembling()) return swapped;
+  if (live_map_requested_ && (now - *live_map_requested_).to_seconds() < odometry_->live_map_period_s) return swapped;
+  const std::size_t optimizations = slam_->statistics().optimizations;
+  if (optimizations != live_map_optimizations_ && live_map_->request_reassembly(slam_->trajectory())) {
+    live_map_optimizations_ = optimizations;
+    live_map_requested_ = now;
+  }
+  return swapped;
+}
+
+void MappingStage::on_idle(Time now) {
+  if (!live_map_ || !live_map_->reassembling()) return;
+  if (follow_optimizations(now)) {
+    voxels_.store(map().size(), std::memory_order_relaxed);
+    offer_map(now);
+  }
+}
+
 void MappingStage::offer_map(Time now) {
-  if (observer_ != nullptr && observer_->map_wanted(now)) observer_->on_map(accumulator_, last_frame_time_);
+  if (observer_ != nullptr && observer_->map_wanted(now)) observer_->on_map(map(), last_frame_time_);
 }
 
 void MappingStage::finish() {
@@ -157,13 +208,13 @@ void MappingStage::finish() {
     odometry_->odometry->register_ready(true, [this](const RegisteredSweep& r) { map_registered(r, monotonic_now()); });
   }
   if (slam_) finish_loop_closure();
-  memory_bytes_.store(accumulator_.stats().memory_bytes, std::memory_order_relaxed);
-  if (observer_ != nullptr && accumulator_.size() > 0) observer_->on_map(accumulator_, last_frame_time_);  // final map
+  memory_bytes_.store(map().stats().memory_bytes, std::memory_order_relaxed);
+  if (observer_ != nullptr && map().size() > 0) observer_->on_map(map(), last_frame_time_);  // final map
   if (map_path_.empty()) return;
   try {
-    mapping::write_ply_binary(map_path_, accumulator_);
+    mapping::write_ply_binary(map_path_, map());
     map_written_.store(true);
-    logger("mapping")->info("wrote {} ({} points)", map_path_.string(), accumulator_.size());
+    logger("mapping")->info("wrote {} ({} points)", map_path_.string(), map().size());
   } catch (const std::exception& e) {
     logger("mapping")->error("could not write the map: {}", e.what());
   }
@@ -184,13 +235,17 @@ void MappingStage::finish_loop_closure() {
       logger("mapping")->error("could not write {}: {}", path.string(), w.error().message);
     }
   }
-  if (chunks_) {
-    accumulator_ = chunks_->assemble([&](std::size_t anchor) -> std::optional<Rigid3d> {
-      if (anchor >= world.size()) return std::nullopt;
-      return world[anchor];
-    });
-    voxels_.store(accumulator_.size(), std::memory_order_relaxed);
-    chunks_.reset();
+  if (live_map_) {
+    const LiveWorldMapStats& live = live_map_->stats();
+    if (live.reassemblies > 0) {
+      logger("mapping")->info(
+          "live map: {} re-assemblies after optimisations, {:.3f} s at most, {:.3f} s in all; on this thread "
+          "{:.1f} ms at most to start one, {:.1f} ms to swap one in",
+          live.reassemblies, live.max_reassembly_s, live.total_reassembly_s, 1e3 * live.max_request_s,
+          1e3 * live.max_swap_s);
+    }
+    live_map_->finish(world);
+    voxels_.store(live_map_->map().size(), std::memory_order_relaxed);
   }
   logger("mapping")->info("loop closure: {} searches, {} accepted, {} optimisations", loop_closure_stats_->searches,
                           loop_closure_stats_->accepted, loop_closure_stats_->optimizations);
@@ -230,6 +285,9 @@ MappingStats MappingStage::stats() const {
   s.sweeps_at_origin = sweeps_at_origin_.load();
   s.sweeps_registered = sweeps_registered_.load();
   s.sweeps_not_mapped = sweeps_not_mapped_.load();
+  s.live_map_reassemblies = live_map_reassemblies_.load();
+  s.live_map_reassembly_max_s = live_map_reassembly_max_s_.load();
+  s.live_map_reassembly_total_s = live_map_reassembly_total_s_.load();
   return s;
 }
 

@@ -640,6 +640,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     l.min_verified_fraction = map->optional<double>("min_verified_fraction", l.min_verified_fraction, {0.0, 1.0});
     l.huber_scale = map->optional<double>("huber_scale", l.huber_scale, {0.0, 1e6});
     l.optimize_every_n_sweeps = map->optional<std::int32_t>("optimize_every_n_sweeps", l.optimize_every_n_sweeps, {1, 100000});
+    l.live_map_period_s = map->optional<double>("live_map_period_s", l.live_map_period_s, {0.0, 3600.0});
     const auto state_path = [&](std::string_view key) -> std::filesystem::path {
       const std::filesystem::path f(map->optional<std::string>(key, ""));
       if (f.empty()) return f;

@@ -15,10 +15,18 @@
 //
 // With loop closure (MappingOdometry::loop_closure), every registered sweep also goes to a
 // GlobalSlam3d on this thread (its searches and solves run on their own threads; lockstep when the
-// daemon replays in lockstep). The observer then gets poses and the map -> odom correction in its
-// optimised world frame; the live accumulated map stays in the odometry frame, but map.ply is
-// assembled at finish() from chunks of sweeps placed by the optimised poses, and
-// trajectory_optimized.tum (beside trajectory.tum) holds the optimised pose of every sweep.
+// daemon replays in lockstep). The observer then gets poses, the map -> odom correction and the live
+// map in its optimised world frame (live_world_map.h): each sweep is inserted at
+// T_world_local * T_local_base (sweeps mapped at the origin before the odometry started: at
+// T_world_local, live map only), and once the GlobalSlam3d has applied a new optimisation (its
+// statistics' optimisation count changed) the live map is re-assembled from chunks of sweeps at the
+// current optimised sweep poses (slam_->trajectory()) — with an observer only (nobody else sees the
+// live map before finish()), on a worker thread, one at a time (a newer optimisation waits for it) and
+// at most every live_map_period_s. The mapping thread swaps the finished map in at a later sweep or
+// idle call, and offers it (map_wanted()) then; until then the observer gets the previous map with the
+// newer sweeps at the new correction. map.ply (and the final on_map) is assembled at finish() from the
+// chunks placed by the final optimised poses, and trajectory_optimized.tum (beside trajectory.tum)
+// holds the optimised pose of every sweep.
 //
 // State (MappingOdometry::load_state / save_state): the GlobalSlam3d is loaded in the constructor
 // (start-up; a missing or corrupt file throws std::runtime_error naming it) with the options' mode:
@@ -42,11 +50,11 @@
 #include "cairn/core/object_pool.h"
 #include "cairn/daemon/cloud_observer.h"
 #include "cairn/daemon/lidar_sweep.h"
+#include "cairn/daemon/live_world_map.h"
 #include "cairn/daemon/loop_closure_summary.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage.h"
 #include "cairn/daemon/sweep_odometry.h"
-#include "cairn/mapping/chunked_point_cloud_map.h"
 #include "cairn/mapping/slam3d/global_slam_3d.h"
 #include "cairn/mapping/voxel_point_cloud_accumulator.h"
 
@@ -62,6 +70,10 @@ struct MappingStats {
   std::uint64_t sweeps_at_origin = 0;      // mapped with the base at the origin (no odometry yet)
   std::uint64_t sweeps_registered = 0;     // mapped at their lidar-inertial pose
   std::uint64_t sweeps_not_mapped = 0;     // other lidars' sweeps while odometry runs
+  // With loop closure and an observer: live-map re-assemblies after optimisations (LiveWorldMapStats).
+  std::uint64_t live_map_reassemblies = 0;
+  double live_map_reassembly_max_s = 0.0;
+  double live_map_reassembly_total_s = 0.0;
 };
 
 // What the stage does with odometry; absent: none.
@@ -73,6 +85,9 @@ struct MappingOdometry {
   std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt: odometry only
   std::filesystem::path load_state;         // with loop_closure: the back-end is loaded from it; empty: new
   std::filesystem::path save_state;         // with loop_closure: written at finish(); empty: none
+  // With loop_closure and an observer: live-map re-assemblies start at most this often (each costs a
+  // worker seconds of CPU on a large map); 0: after every optimisation, one at a time.
+  double live_map_period_s = 0.0;
 };
 
 class MappingStage : public Stage {
@@ -83,11 +98,12 @@ class MappingStage : public Stage {
                std::filesystem::path map_path, std::optional<MappingOdometry> odometry = std::nullopt);
 
   bool poll_once(StageMetrics& metrics) override;
+  void on_idle(Time now) override;  // swaps in a finished live-map re-assembly
   void finish() override;
 
   MappingStats stats() const;  // any thread
   // Optional (the DDS outlet): told about every sweep and, when it wants it, the map. Set before start.
-  void set_observer(CloudObserver* observer) { observer_ = observer; }
+  void set_observer(CloudObserver* observer);
   const std::filesystem::path& map_path() const { return map_path_; }
   bool map_written() const { return map_written_.load(); }
   // With loop closure, after finish() (the stage's thread has stopped): its statistics.
@@ -99,6 +115,9 @@ class MappingStage : public Stage {
   void map_at_origin(const LidarSweep& sweep, Time now);
   void map_registered(const RegisteredSweep& r, Time now);
   void offer_map(Time now);
+  const mapping::VoxelPointCloudAccumulator& map() const { return live_map_ ? live_map_->map() : accumulator_; }
+  void make_live_map();
+  bool follow_optimizations(Time now);
   void finish_loop_closure();
   void save_state();
 
@@ -107,7 +126,7 @@ class MappingStage : public Stage {
   std::filesystem::path map_path_;
   std::optional<MappingOdometry> odometry_;
   std::ofstream trajectory_;
-  mapping::VoxelPointCloudAccumulator accumulator_;
+  mapping::VoxelPointCloudAccumulator accumulator_;  // the map without loop closure (or without live_map_)
   std::atomic<std::uint64_t> sweeps_count_{0};
   std::atomic<std::uint64_t> points_in_{0};
   std::atomic<std::uint64_t> points_inserted_{0};
@@ -121,7 +140,14 @@ class MappingStage : public Stage {
   CloudObserver* observer_ = nullptr;
   Time last_frame_time_;
   std::unique_ptr<mapping::GlobalSlam3d> slam_;
-  std::unique_ptr<mapping::ChunkedPointCloudMap> chunks_;  // the map the pose graph can move
+  mapping::VoxelAccumulatorOptions voxel_options_;
+  // With loop closure and map.ply or an observer: the chunks the pose graph can move and the live map.
+  std::unique_ptr<LiveWorldMap> live_map_;
+  std::size_t live_map_optimizations_ = 0;  // slam_'s optimisation count the live map was rebuilt for
+  std::optional<Time> live_map_requested_;  // when the last re-assembly started (monotonic)
+  std::atomic<std::uint64_t> live_map_reassemblies_{0};
+  std::atomic<double> live_map_reassembly_max_s_{0.0};
+  std::atomic<double> live_map_reassembly_total_s_{0.0};
   std::optional<mapping::GlobalSlam3dStatistics> loop_closure_stats_;
   GlobalSlam3dStateFiles state_files_;
   std::vector<Time> loaded_stamps_;      // continued mapping: the loaded sweeps' stamps (trajectory indices 0..)

@@ -213,6 +213,9 @@ struct LoopClosureOptions {
   double min_verified_fraction = 0.0;       // verification: share of points where the map is valid
   double huber_scale = 5.0;                 // pose graph: Huber scale on loop closures, in whitened units
   int optimize_every_n_sweeps = 20;         // background optimisation cadence; 1..100000
+  // cairnd's live map (/map/points, /map) is rebuilt at the optimised poses at most this often; each
+  // rebuild costs a worker thread seconds of CPU on a large map; 0 = after every optimisation; 0..3600
+  double live_map_period_s = 15.0;
   // State (global_slam_3d.h: save/load); paths relative to the profile's folder. Need enabled: true.
   std::filesystem::path save_state;         // written atomically at shutdown, after the final optimisation; empty: none
   std::filesystem::path load_state;         // loaded at start-up: mapping continues in it, or localises (localize)
