@@ -943,6 +943,7 @@ void DdsOutlet::on_map(const mapping::VoxelPointCloudAccumulator& map, Time stam
   slot.width = static_cast<std::uint32_t>(map.size());
   pack_map(map, slot.bytes);
   m.map_box.publish();
+  m.clouds_wake.notify();  // before the slice below: the map must not wait for it
   if (m.grid_writer) {
     GridSlot& grid = m.grid_box.write_slot();
     grid.stamp = stamp;
