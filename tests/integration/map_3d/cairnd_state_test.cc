@@ -91,6 +91,23 @@ mapping::Trajectory3d read_trajectory(const fs::path& path) {
   return t.ok() ? *t : mapping::Trajectory3d{};
 }
 
+// Largest distance of a pose to the mapped pose of the same sweep (same stamp within 5 ms); `compared`
+// receives how many poses had one.
+double worst_distance_to_mapped(const mapping::Trajectory3d& poses, const mapping::Trajectory3d& mapped,
+                                std::size_t& compared) {
+  double worst_m = 0.0;
+  compared = 0;
+  for (const mapping::StampedPose3d& p : poses) {
+    const auto q = std::find_if(mapped.begin(), mapped.end(), [&](const mapping::StampedPose3d& m) {
+      return std::abs((m.stamp - p.stamp).to_seconds()) < 0.005;
+    });
+    if (q == mapped.end()) continue;
+    ++compared;
+    worst_m = std::max(worst_m, (q->T_world_sensor.translation() - p.T_world_sensor.translation()).norm());
+  }
+  return worst_m;
+}
+
 TEST(CairndState, SavesTheStateAtShutdownAndLocalisesALaterRunInIt) {
   const fs::path dir = fresh_temp_dir("cairnd_state");
   ASSERT_NO_FATAL_FAILURE(simulate(dir, "map", "30"));
@@ -136,16 +153,8 @@ TEST(CairndState, SavesTheStateAtShutdownAndLocalisesALaterRunInIt) {
   EXPECT_EQ(poses.size(), lc["localization_sweeps"].get<std::size_t>());
 
   // The same course, so the same sweep stamps: each localised pose must lie on the mapped one.
-  double worst_to_map_m = 0.0;
   std::size_t compared = 0;
-  for (const mapping::StampedPose3d& p : poses) {
-    const auto q = std::find_if(mapped_poses.begin(), mapped_poses.end(), [&](const mapping::StampedPose3d& m) {
-      return std::abs((m.stamp - p.stamp).to_seconds()) < 0.005;
-    });
-    if (q == mapped_poses.end()) continue;
-    ++compared;
-    worst_to_map_m = std::max(worst_to_map_m, (q->T_world_sensor.translation() - p.T_world_sensor.translation()).norm());
-  }
+  const double worst_to_map_m = worst_distance_to_mapped(poses, mapped_poses, compared);
   EXPECT_GE(compared + 2, poses.size());
 
   const mapping::Trajectory3d reference = read_trajectory(dir / "localize.tum");
@@ -176,16 +185,8 @@ TEST(CairndState, SavesTheStateAtShutdownAndLocalisesALaterRunInIt) {
   EXPECT_EQ(g["global_fixes"].get<int>(), 1);
   const mapping::Trajectory3d global_poses = read_trajectory(dir / "global" / "trajectory_optimized.tum");
   ASSERT_GT(global_poses.size(), 15U);
-  double worst_global_m = 0.0;
   std::size_t compared_global = 0;
-  for (const mapping::StampedPose3d& p : global_poses) {
-    const auto q = std::find_if(mapped_poses.begin(), mapped_poses.end(), [&](const mapping::StampedPose3d& m) {
-      return std::abs((m.stamp - p.stamp).to_seconds()) < 0.005;
-    });
-    if (q == mapped_poses.end()) continue;
-    ++compared_global;
-    worst_global_m = std::max(worst_global_m, (q->T_world_sensor.translation() - p.T_world_sensor.translation()).norm());
-  }
+  const double worst_global_m = worst_distance_to_mapped(global_poses, mapped_poses, compared_global);
   std::printf("global start: %d searches, %d fixes, %.2f CPU-s; worst distance to the mapped poses %.3f m over %zu\n",
               g["global_searches"].get<int>(), g["global_fixes"].get<int>(), g["global_search_cpu_s"].get<double>(),
               worst_global_m, compared_global);
