@@ -44,9 +44,11 @@ testing::Hall3d symmetric_hall() {
   return h;
 }
 
-// The map of a drift-free loop through the hall (lockstep mapping, exported after finish()).
-GlobalSlam3dState map_of(const testing::Hall3d& hall) {
-  const std::vector<Rigid3d> truth = testing::elliptic_drive(0.5, 1.08);
+// The map of a drift-free loop through the hall (lockstep mapping, exported after finish()), or of its
+// first `sweeps` poses.
+GlobalSlam3dState map_of(const testing::Hall3d& hall, std::size_t sweeps = 0) {
+  std::vector<Rigid3d> truth = testing::elliptic_drive(0.5, 1.08);
+  if (sweeps > 0) truth.resize(std::min(sweeps, truth.size()));
   ActiveSubmaps3d active(testing::hall_submap_options());
   GlobalSlam3d slam(testing::hall_global_slam_options(true));
   std::vector<Eigen::Vector3d> ends;
@@ -260,18 +262,17 @@ TEST(GlobalSlam3dRelocalization, LockstepGlobalSearchIsBitIdentical) {
 
 // Background mode: the search runs while sweeps keep arriving (paced like a slow producer) and its
 // outcome is taken at a later add_sweep(); how many sweeps that takes depends on the machine (a
-// sanitizer build searches many times slower). So once the pass ends the robot stands at its last pose
-// and sweeps keep coming, up to a wall-clock limit, until the fix and 15 sweeps after it.
+// sanitizer build searches many times slower, so its first outcomes come in after the pass). So once
+// the pass ends the robot stands at its last pose and sweeps keep coming, up to a wall-clock limit,
+// until the fix and 15 sweeps after it. The pass is the one PlacesAPassWithoutAPriorAnywhereInTheMap
+// places in lockstep, so its last pose is one a single sweep can be placed from. Not every pose is:
+// from some (140 sweeps into the drive, for one) the best leaf of every submap scores above this
+// file's strict global threshold (0.18 m; correct revisits score up to 0.22 m in this hall), and a
+// robot standing there is never placed in any mode. The old version of this test stood there, which
+// is why it failed only in the sanitizer build, whose outcomes arrive after the pass.
 TEST(GlobalSlam3dRelocalization, PlacesThePassWithBackgroundSearchesAndSolves) {
-#if defined(__SANITIZE_ADDRESS__)
-  // KNOWN DEFECT, open: in the ASan+UBSan build (RelWithDebInfo, ~10x slower searches) the background
-  // global searches run (6 in 36 s) but never adopt a placement, though the lockstep global tests pass
-  // in that build. Not understood yet (a race between the pool's searches and add_sweep() is the first
-  // suspect); the lockstep path cairnd replays and `cairn map` use is not affected.
-  GTEST_SKIP() << "background global search: known defect under the sanitizer build, see the comment";
-#endif
   const std::unique_ptr<GlobalSlam3d> slam = GlobalSlam3d::from_state(hall_map(), global_options(false));
-  const Pass pass = make_pass(ellipse_part(20, 140), kFarPlacement);
+  const Pass pass = make_pass(ellipse_part(20, 40), kFarPlacement);
   const testing::Hall3d hall;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(240);
   std::size_t fed = 0;
@@ -297,6 +298,38 @@ TEST(GlobalSlam3dRelocalization, PlacesThePassWithBackgroundSearchesAndSolves) {
   ASSERT_EQ(poses.size(), fed);
   EXPECT_LT(position_error(poses.back(), pass.truth[last]), 0.2);
   EXPECT_LT(rotation_error_deg(poses.back(), pass.truth[last]), 2.0);
+}
+
+// A map saved before any of its submaps finished (a short run: 8 sweeps, 10 per submap) holds only
+// submaps that were active when it was saved. The state keeps their maps as of saving and localisation
+// searches them, so a robot standing where that run went is placed; without those maps (format
+// version 1 files, or levels that could not be copied) there is nothing to match against.
+TEST(GlobalSlam3dRelocalization, PlacesARobotInAMapWhoseSubmapsWereAllUnfinishedWhenSaved) {
+  const GlobalSlam3dState short_map = map_of(testing::Hall3d{}, 8);
+  ASSERT_EQ(short_map.finished_submaps, 0u);
+  std::size_t active_stored = 0;
+  for (const GlobalSlam3dState::Submap& m : short_map.submaps) {
+    active_stored += m.map_state == SubmapMapState3d::kActiveStored ? 1 : 0;
+  }
+  ASSERT_EQ(active_stored, short_map.submaps.size());
+  const Rigid3d mapped_pose = testing::elliptic_drive(0.5, 1.08)[4];
+  const Pass standing = make_pass(std::vector<Rigid3d>(30, mapped_pose), kFarPlacement);
+
+  const std::unique_ptr<GlobalSlam3d> slam = GlobalSlam3d::from_state(short_map, global_options(true));
+  const std::vector<Rigid3d> poses = localize(*slam, testing::Hall3d{}, standing);
+  EXPECT_EQ(slam->statistics().global_fixes, 1u);
+  EXPECT_LT(position_error(poses.back(), mapped_pose), 0.2);
+  EXPECT_LT(rotation_error_deg(poses.back(), mapped_pose), 2.0);
+
+  GlobalSlam3dState without = short_map;
+  for (GlobalSlam3dState::Submap& m : without.submaps) {
+    m.map_state = SubmapMapState3d::kActive;
+    m.levels.clear();
+  }
+  const std::unique_ptr<GlobalSlam3d> blind = GlobalSlam3d::from_state(std::move(without), global_options(true));
+  localize(*blind, testing::Hall3d{}, standing);
+  EXPECT_EQ(blind->statistics().global_searches, 0u);  // no submap to search
+  EXPECT_EQ(blind->statistics().global_fixes, 0u);
 }
 
 TEST(GlobalSlam3dRelocalization, RejectsInconsistentGlobalOptions) {

@@ -146,10 +146,10 @@ TEST(GlobalSlam3dState, RoundTripsAndALoadedRunContinuesLikeAnUninterruptedOne) 
   std::size_t active = 0;
   for (const GlobalSlam3dState::Submap& m : exported.submaps) {
     stored += m.map_state == SubmapMapState3d::kStored ? 1 : 0;
-    active += m.map_state == SubmapMapState3d::kActive ? 1 : 0;
+    active += m.map_state == SubmapMapState3d::kActiveStored ? 1 : 0;
   }
   EXPECT_EQ(stored, exported.finished_submaps);
-  EXPECT_GT(active, 0u);  // the producer's unfinished submaps, continued after loading
+  EXPECT_GT(active, 0u);  // the producer's unfinished submaps with their maps, continued after loading
   const std::filesystem::path file = temp_file("round_trip.state");
   ASSERT_TRUE(first_half.save(file));
   Result<std::unique_ptr<GlobalSlam3d>> loaded = GlobalSlam3d::load(file, test_options());
@@ -233,6 +233,13 @@ TEST(GlobalSlam3dState, DamagedFilesGiveErrorsNamingTheFileFieldAndOffset) {
   write_bytes(file, damaged);
   EXPECT_NE(load_error(file).find("bad magic at offset 0"), std::string::npos) << load_error(file);
   EXPECT_NE(load_error(file).find(file.string()), std::string::npos);
+
+  damaged = bytes;
+  damaged[8] = 1;  // version 1: the same layout without map state 3 (the payload's CRC does not cover the header)
+  write_bytes(file, damaged);
+  const Result<GlobalSlam3dState> version_1 = load_global_slam_3d_state(file);
+  ASSERT_TRUE(version_1) << version_1.error().message;
+  EXPECT_TRUE(version_1->submaps[0].levels == small_state().submaps[0].levels);
 
   damaged = bytes;
   damaged[8] = 7;

@@ -95,7 +95,7 @@ void check_state(const GlobalSlam3dState& s, const GlobalSlam3dOptions& o) {
     for (const std::size_t sweep : m.sweeps) {
       if (sweep >= s.sweeps.size()) bad("submap holding a sweep that does not exist");
     }
-    if (m.map_state == SubmapMapState3d::kStored) {
+    if (has_stored_levels(m.map_state)) {
       stored = true;
       if (m.levels.size() != s.levels.size() || s.levels.empty()) bad("stored submap whose levels differ from the geometry");
     }
@@ -179,7 +179,11 @@ struct GlobalSlam3d::Impl {
     std::size_t graph_node = 0;
     std::vector<std::size_t> sweeps;  // inserted into it
     std::shared_ptr<MatcherSlot> matcher;  // set when finished
-    bool saved_active = false;  // loaded as an active submap without a map: the producer may pass it again
+    bool saved_active = false;  // loaded as an active submap: the producer may pass it again
+    // Unfinished when saved, with its searched levels as of saving: searched in localisation (matcher
+    // set), kept only for export in mapping (until the producer passes the submap again).
+    bool active_when_saved = false;
+    std::shared_ptr<const MultiResolutionTsdf3d> saved_active_map;
   };
   // A search's outcome; rejected ones only feed the relocalisation streak.
   struct Found {
@@ -255,7 +259,17 @@ struct GlobalSlam3d::Impl {
       record.T_local_submap = m.T_local_submap;
       record.graph_node = m.graph_node;
       record.sweeps = m.sweeps;
-      if (m.map_state == SubmapMapState3d::kActive) {
+      if (m.map_state == SubmapMapState3d::kActiveStored) {
+        record.active_when_saved = true;
+        auto map = std::make_shared<const MultiResolutionTsdf3d>(tsdf_from_levels_3d(s.levels, m.levels));
+        if (frozen) {  // the map as it was when saved is the best there is of that place
+          record.matcher = std::make_shared<MatcherSlot>();
+          record.matcher->map = std::move(map);
+        } else {
+          record.saved_active = true;
+          record.saved_active_map = std::move(map);
+        }
+      } else if (m.map_state == SubmapMapState3d::kActive) {
         record.saved_active = !frozen;
       } else {
         record.matcher = std::make_shared<MatcherSlot>();
@@ -306,13 +320,38 @@ struct GlobalSlam3d::Impl {
   GlobalSlam3dState export_state() const {
     GlobalSlam3dState s;
     s.map_level = options.matcher.map_level;
+    // The producer's unfinished submaps as they are now (their searched levels), so a localisation in
+    // this map can use the place the run ended in.
+    std::vector<std::shared_ptr<const MultiResolutionTsdf3d>> active_maps(submaps.size());
+    for (std::size_t i = 0; i < submaps.size(); ++i) {
+      const SubmapRecord& m = submaps[i];
+      if (m.submap) {
+        try {
+          active_maps[i] = std::make_shared<const MultiResolutionTsdf3d>(m.submap->map().copy_of_levels(options.matcher.map_level));
+        } catch (const std::out_of_range&) {
+          // options that do not fit the submap: stored without a map
+        }
+      } else if (m.saved_active_map) {
+        active_maps[i] = m.saved_active_map;
+      }
+    }
+    const auto set_geometry = [&s](const MultiResolutionTsdf3d& map) {
+      for (int i = 0; i < map.level_count(); ++i) {
+        s.levels.push_back({map.level(i).resolution_m(), map.level(i).truncation_distance_m()});
+      }
+    };
     for (const SubmapRecord& m : submaps) {
       if (m.matcher && m.matcher->map) {
-        for (int i = 0; i < m.matcher->map->level_count(); ++i) {
-          const TsdfGrid3d& level = m.matcher->map->level(i);
-          s.levels.push_back({level.resolution_m(), level.truncation_distance_m()});
-        }
+        set_geometry(*m.matcher->map);
         break;
+      }
+    }
+    if (s.levels.empty()) {
+      for (const auto& map : active_maps) {
+        if (map) {
+          set_geometry(*map);
+          break;
+        }
       }
     }
     for (const SweepRecord& in : sweeps) {
@@ -328,12 +367,20 @@ struct GlobalSlam3d::Impl {
       }
       s.sweeps.push_back(std::move(sweep));
     }
-    for (const SubmapRecord& in : submaps) {
+    for (std::size_t index = 0; index < submaps.size(); ++index) {
+      const SubmapRecord& in = submaps[index];
       GlobalSlam3dState::Submap m;
       m.T_local_submap = in.T_local_submap;
       m.graph_node = in.graph_node;
       m.sweeps = in.sweeps;
-      if (in.matcher) {
+      const std::shared_ptr<const MultiResolutionTsdf3d> active_map =
+          active_maps[index] ? active_maps[index] : (in.active_when_saved && in.matcher ? in.matcher->map : nullptr);
+      if (active_map && (in.submap || in.active_when_saved)) {
+        if (active_map->level_count() == static_cast<int>(s.levels.size())) {
+          m.map_state = SubmapMapState3d::kActiveStored;
+          for (int i = 0; i < active_map->level_count(); ++i) m.levels.push_back(export_tsdf_blocks_3d(active_map->level(i)));
+        }
+      } else if (in.matcher) {
         const std::lock_guard<std::mutex> lock(in.matcher->mutex);
         const bool fits = in.matcher->map && in.matcher->map->level_count() == static_cast<int>(s.levels.size());
         if (in.matcher->unusable || !fits) {
@@ -453,6 +500,8 @@ struct GlobalSlam3d::Impl {
           continue;
         }
         saved.saved_active = false;
+        saved.saved_active_map.reset();  // the producer's submap supersedes the saved copy
+        saved.active_when_saved = false;
         saved.submap = submap;
         it->second = s;
         return s;

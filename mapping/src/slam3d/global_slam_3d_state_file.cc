@@ -71,7 +71,7 @@ std::vector<std::byte> encode(const GlobalSlam3dState& s) {
     w.size(m.sweeps.size());
     for (const std::size_t sweep : m.sweeps) w.size(sweep);
     w.u8(static_cast<std::uint8_t>(m.map_state));
-    if (m.map_state != SubmapMapState3d::kStored) continue;
+    if (!has_stored_levels(m.map_state)) continue;
     for (const std::vector<TsdfBlockState3d>& level : m.levels) {
       w.size(level.size());
       for (const TsdfBlockState3d& b : level) {
@@ -153,9 +153,9 @@ GlobalSlam3dState decode(StateReader& r) {
     m.sweeps.resize(r.count("submap.sweeps", 8));
     for (std::size_t& sweep : m.sweeps) sweep = r.index("submap.sweeps", n_sweeps);
     const std::uint8_t state = r.u8("submap.map_state");
-    if (state > static_cast<std::uint8_t>(SubmapMapState3d::kUnusable)) r.fail("bad value before", "submap.map_state");
+    if (state > static_cast<std::uint8_t>(SubmapMapState3d::kActiveStored)) r.fail("bad value before", "submap.map_state");
     m.map_state = static_cast<SubmapMapState3d>(state);
-    if (m.map_state != SubmapMapState3d::kStored) continue;
+    if (!has_stored_levels(m.map_state)) continue;
     if (s.levels.empty()) r.fail("stored submap without level geometry before", "submap.levels");
     m.levels.resize(s.levels.size());
     for (std::vector<TsdfBlockState3d>& level : m.levels) {
@@ -274,7 +274,9 @@ Result<void> save_global_slam_3d_state(const std::filesystem::path& path, const 
 }
 
 Result<GlobalSlam3dState> load_global_slam_3d_state(const std::filesystem::path& path) {
-  return state_file::load_state_file(path, kMagic, kGlobalSlam3dStateFormatVersion, "cairn 3D SLAM state file", decode);
+  // Version 1 is version 2 without the map state kActiveStored: read as it is.
+  return state_file::load_state_file(path, kMagic, kGlobalSlam3dStateFormatVersion, "cairn 3D SLAM state file", decode,
+                                     1);
 }
 
 }  // namespace cairn::mapping

@@ -112,7 +112,8 @@ Result<void> write_state_file(const std::filesystem::path& path, std::string_vie
 }
 
 Result<std::vector<std::byte>> read_state_file_payload(const std::filesystem::path& path, std::string_view magic,
-                                                       std::uint32_t version, std::string_view what) {
+                                                       std::uint32_t version, std::string_view what,
+                                                       std::uint32_t oldest_version) {
   if (magic.size() != kMagicBytes) throw std::invalid_argument("read_state_file_payload: magic must be 8 bytes");
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return Error{path.string() + ": cannot open for reading"};
@@ -131,9 +132,12 @@ Result<std::vector<std::byte>> read_state_file_payload(const std::filesystem::pa
     return Error{path.string() + ": not a " + std::string(what) + " (bad magic at offset 0, field magic)"};
   }
   const std::uint32_t found_version = header.u32("format_version");
-  if (header.ok() && found_version != version) {
+  const std::uint32_t oldest = oldest_version == 0 ? version : std::min(oldest_version, version);
+  if (header.ok() && (found_version < oldest || found_version > version)) {
+    const std::string readable =
+        oldest == version ? std::to_string(version) : std::to_string(oldest) + " to " + std::to_string(version);
     return Error{path.string() + ": format version " + std::to_string(found_version) +
-                 " at offset 8 (field format_version), this build reads " + std::to_string(version)};
+                 " at offset 8 (field format_version), this build reads " + readable};
   }
   const std::uint64_t payload_size = header.u64("payload_size");
   const std::uint32_t crc = header.u32("payload_crc32");

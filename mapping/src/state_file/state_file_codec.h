@@ -94,18 +94,21 @@ class StateReader {
 Result<void> write_state_file(const std::filesystem::path& path, std::string_view magic, std::uint32_t version,
                               std::span<const std::byte> payload);
 
-// Reads `path`, checks magic, version, payload size and CRC-32, and returns the payload (which starts
-// at offset kHeaderBytes in the file). `what` names the format in the bad-magic error, e.g. "cairn 3D
-// SLAM state file". Errors name the file, the field and its offset.
+// Reads `path`, checks magic, version (in [oldest_version, version]; oldest_version 0: exactly
+// version), payload size and CRC-32, and returns the payload (which starts at offset kHeaderBytes in
+// the file). `what` names the format in the bad-magic error, e.g. "cairn 3D SLAM state file". Errors
+// name the file, the field and its offset.
 Result<std::vector<std::byte>> read_state_file_payload(const std::filesystem::path& path, std::string_view magic,
-                                                       std::uint32_t version, std::string_view what);
+                                                       std::uint32_t version, std::string_view what,
+                                                       std::uint32_t oldest_version = 0);
 
 // read_state_file_payload, then `decode(StateReader&)` over the payload with absolute offsets; the
 // reader's first error, if any, is returned instead of the decoded state.
 template <typename Decode>
 auto load_state_file(const std::filesystem::path& path, std::string_view magic, std::uint32_t version,
-                     std::string_view what, Decode&& decode) -> Result<std::invoke_result_t<Decode&, StateReader&>> {
-  Result<std::vector<std::byte>> payload = read_state_file_payload(path, magic, version, what);
+                     std::string_view what, Decode&& decode, std::uint32_t oldest_version = 0)
+    -> Result<std::invoke_result_t<Decode&, StateReader&>> {
+  Result<std::vector<std::byte>> payload = read_state_file_payload(path, magic, version, what, oldest_version);
   if (!payload) return payload.error();
   StateReader reader(*payload, kHeaderBytes, path.string());
   auto state = decode(reader);

@@ -35,12 +35,15 @@
 // runs on the same input give bit-identical poses (with pose_graph.num_threads = 1).
 //
 // State: export_state() (after finish()) gives the whole graph, the sweeps with their matching clouds
-// and the finished submaps' searched levels as plain data (global_slam_3d_state_file.h); save() writes
-// it, from_state() / load() rebuild an object from it. In kMapping a loaded object continues: new
-// sweeps are chained from the last loaded one (same local frame, e.g. the rest of the recording), and
-// an active (unfinished) saved submap is stored without a map; a submap the producer passes later with
-// exactly its T_local_submap is taken as that submap (and searched once it finishes), so a run saved
-// after finish() and continued gives the same result as one that only called finish() there.
+// and the submaps' searched levels as plain data (global_slam_3d_state_file.h): a finished submap's
+// stored levels, an active one's copied from the producer's submap as it is then (kActiveStored), so
+// a localisation can use the place the run ended in; save() writes it, from_state() / load() rebuild
+// an object from it. In kMapping a loaded object continues: new sweeps are chained from the last
+// loaded one (same local frame, e.g. the rest of the recording), and an active saved submap's map is
+// only kept for export (never searched); a submap the producer passes later with exactly its
+// T_local_submap is taken as that submap (and searched once it finishes), so a run saved after
+// finish() and continued gives the same result as one that only called finish() there. In
+// kLocalization an active saved submap with its map is searched like a finished one.
 //
 // Localisation (mode kLocalization, from a loaded state): the loaded map is frozen — every loaded node
 // is held fixed and the constraints among them are left out of the solves — and the producer's local
@@ -208,7 +211,9 @@ class GlobalSlam3d {
   static Result<std::unique_ptr<GlobalSlam3d>> load(const std::filesystem::path& path, const GlobalSlam3dOptions& options);
 
   // The whole state. Call after finish(): searches still running and a background solve in flight are
-  // not in it. In localisation: the loaded map (its nodes fixed) plus this session's sweeps.
+  // not in it. It reads the active submaps' maps: call it from the producer's thread, or once the
+  // producer no longer writes them. In localisation: the loaded map (its nodes fixed) plus this
+  // session's sweeps.
   GlobalSlam3dState export_state() const;
   // export_state() + save_global_slam_3d_state.
   Result<void> save(const std::filesystem::path& path) const;

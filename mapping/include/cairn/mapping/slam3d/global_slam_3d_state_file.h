@@ -2,22 +2,23 @@
 // The whole state of a GlobalSlam3d as plain data, and its file form (GlobalSlam3d::export_state() /
 // GlobalSlam3d::from_state(), GlobalSlam3d::save() / GlobalSlam3d::load()).
 //
-// File contract (format version 1, all integers and floats little-endian, floats IEEE 754):
+// File contract (format version 2; version 1 files, which never hold map state 3, are read too; all integers and floats little-endian, floats IEEE 754):
 //   header  : magic "CAIRNS3D" (8 bytes), u32 format version, u64 payload size, u32 CRC-32 (IEEE,
 //             cairn/core/crc32.h) of the payload
 //   payload : the map geometry (i32 matcher map level the stored levels start at; per stored level f64
 //             voxel size and f64 truncation distance), the counts of sweeps, submaps and graph nodes
 //             (so every index can be checked where it is read), the sweeps (i64 time ns, T_local_base,
 //             graph node, submaps inserted into, matching points as f32 x y z), the submaps
-//             (T_local_submap, graph node, sweeps, u8 map state 0 active / 1 stored / 2 unusable and,
-//             when stored, per level the TSDF blocks of 8 x 8 x 8 voxels {f32 sdf, f32 weight} with
+//             (T_local_submap, graph node, sweeps, u8 map state 0 active / 1 stored / 2 unusable /
+//             3 active with its map and, for 1 and 3, per level the TSDF blocks of 8 x 8 x 8 voxels {f32 sdf, f32 weight} with
 //             their i32 block index, sorted by (x, y, z)), the pose graph (node kind, pose, fixed flag;
 //             constraints with from, to, T_from_to, the full 6 x 6 information and the kind), the
 //             searched (sweep, submap) pairs, T_world_local and the counters. A pose is f64 x y z and
 //             the unit quaternion as f64 x y z w. Sizes and indices are u64.
 //   The payload ends exactly at the header's size (trailing bytes are an error).
-// Only the finished submaps' searched levels are stored (what GlobalSlam3d keeps of them); an active
-// submap is stored without a map. Saving writes FILE.tmp and renames it over FILE (atomic on POSIX
+// The searched levels are stored: what GlobalSlam3d keeps of a finished submap, and of an active
+// (unfinished) one its levels as of saving (state 3; state 0 when they could not be copied), so that a
+// localisation in the map can use the place the mapping run ended in. Saving writes FILE.tmp and renames it over FILE (atomic on POSIX
 // file systems). Loading never throws on file content: a short, corrupted (CRC), wrong-magic or
 // wrong-version file, or one whose indices do not fit together (an index beyond its count, a sweep
 // pointing at a submap node, stored levels that differ from the geometry, a non-symmetric or
@@ -42,7 +43,7 @@
 
 namespace cairn::mapping {
 
-inline constexpr std::uint32_t kGlobalSlam3dStateFormatVersion = 1;
+inline constexpr std::uint32_t kGlobalSlam3dStateFormatVersion = 2;
 
 struct TsdfBlockState3d {
   Eigen::Vector3i index = Eigen::Vector3i::Zero();  // block coordinate (voxel index / 8, floored)
@@ -57,10 +58,16 @@ struct TsdfLevelGeometry3d {
 };
 
 enum class SubmapMapState3d : std::uint8_t {
-  kActive = 0,    // unfinished when saved: no map, never searched after loading
-  kStored = 1,    // finished: its searched levels are in `levels`
-  kUnusable = 2,  // finished, but the searched levels could not be kept (options did not fit it)
+  kActive = 0,        // unfinished when saved, without a map: never searched after loading
+  kStored = 1,        // finished: its searched levels are in `levels`
+  kUnusable = 2,      // finished, but the searched levels could not be kept (options did not fit it)
+  kActiveStored = 3,  // unfinished when saved, its searched levels as of saving in `levels`: searched in
+                      // localisation; mapping continues it (when the producer passes it again) as kActive
 };
+// kStored and kActiveStored carry `levels`.
+constexpr bool has_stored_levels(SubmapMapState3d s) {
+  return s == SubmapMapState3d::kStored || s == SubmapMapState3d::kActiveStored;
+}
 
 struct GlobalSlam3dState {
   // Map geometry of the stored levels: level 0 of a stored submap is level `map_level` of the
@@ -81,7 +88,7 @@ struct GlobalSlam3dState {
     std::size_t graph_node = 0;
     std::vector<std::size_t> sweeps;  // inserted into it (indices into `sweeps`)
     SubmapMapState3d map_state = SubmapMapState3d::kActive;
-    std::vector<std::vector<TsdfBlockState3d>> levels;  // kStored: one per geometry level, blocks sorted
+    std::vector<std::vector<TsdfBlockState3d>> levels;  // kStored, kActiveStored: one per geometry level, blocks sorted
   };
   std::vector<Submap> submaps;  // first-seen order
   struct Node {
