@@ -19,6 +19,17 @@ local_matching:
   translation_search_window_m: 0.1
   max_correction_m: 0.5
   max_correction_deg: 10.0
+  # Escalation for odometry that is badly off (in-place turns on slipping wheels, csail's odometry at
+  # 0.16 m and 6 deg per scan): a scan whose narrow match fits poorly (mean min(|Phi|, tau) above
+  # 0.3 tau on the coarse grid) is searched again over +-45 deg and +-0.5 m, and that result is kept
+  # only if it fits below 0.85x the narrow fit. The fit thresholds come from the fit distributions
+  # alone (freiburg-079's scans fit below 0.3 tau in 99 %; the wide results that fit far better lie
+  # below 0.85x). The windows are generous bounds: at +-15 and +-20 deg aces still lost turns, from
+  # +-25 to +-60 deg the results were the same; +-0.1 and +-0.3 m left csail failing (2026-12-25).
+  wide_rotation_search_window_deg: 45.0
+  wide_translation_search_window_m: 0.5
+  wide_search_min_fit_fraction: 0.3
+  wide_search_max_fit_ratio: 0.85
   coarse: {max_iterations: 20, huber_scale_m: 0.1}
   fine: {max_iterations: 20, huber_scale_m: 0.05}
 

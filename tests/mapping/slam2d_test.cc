@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -126,6 +127,43 @@ TEST(Slam2d, ScanMatchingCorrectsBiasedOdometryInARoom) {
   EXPECT_GT(s.matched_scans, truth.size() * 9 / 10);
   EXPECT_GE(s.finished_submaps, 2U);
   EXPECT_EQ(s.loop_closures, 0U);
+}
+
+// Odometry that gets three in-place turns wrong by 20 deg (a slipping track): beyond the narrow
+// rotation search and the correction limit, so the narrow matcher keeps the wrong heading; the
+// escalation's wide search finds the turn because the wrong heading fits the submap poorly.
+TEST(Slam2d, WideRotationSearchRecoversTurnsTheOdometryGotWrong) {
+  const std::vector<Segment> world = room();
+  const std::vector<Rigid2d> truth = loop_path();
+  std::vector<Rigid2d> odometry{truth.front()};
+  std::size_t turns_seen = 0;
+  for (std::size_t i = 1; i < truth.size(); ++i) {
+    Rigid2d step = truth[i - 1].inverse() * truth[i];
+    if (step.translation().norm() < 1e-9 && ++turns_seen % 7 == 3) step = step * Rigid2d({0.0, 0.0}, 20.0 * std::numbers::pi / 180.0);
+    odometry.push_back(odometry.back() * step);
+  }
+  ASSERT_GE(turns_seen / 7, 3U);
+
+  const auto run = [&](double wide_window_deg) {
+    Slam2dOptions o = test_options(false);
+    o.local.wide_rotation_search_window_deg = wide_window_deg;
+    Slam2d slam(o);
+    for (std::size_t i = 0; i < truth.size(); ++i) slam.add_scan(simulate(world, truth[i], 0.1 * static_cast<double>(i)), odometry[i]);
+    slam.finish();
+    return std::make_pair(slam.trajectory(), slam.statistics());
+  };
+  const auto [narrow, narrow_stats] = run(0.0);
+  EXPECT_EQ(narrow_stats.wide_rotation_searches, 0U);
+  EXPECT_GT(max_position_error(narrow, truth), 1.0);  // a wrong heading carried on
+  std::printf("narrow: worst %.3f m; wide: ", max_position_error(narrow, truth));
+
+  const auto [wide, wide_stats] = run(45.0);
+  ASSERT_EQ(wide.size(), truth.size());
+  std::printf("worst %.3f m, %zu wide searches, %zu adopted\n", max_position_error(wide, truth),
+              wide_stats.wide_rotation_searches, wide_stats.wide_rotation_adopted);
+  EXPECT_LT(max_position_error(wide, truth), 0.1);
+  EXPECT_GE(wide_stats.wide_rotation_adopted, 3U);
+  EXPECT_LE(wide_stats.wide_rotation_searches, truth.size() / 4);  // only the poor fits escalate
 }
 
 TEST(Slam2d, LoopClosureRunsAndLockstepRunsAreReproducible) {
@@ -316,6 +354,22 @@ TEST(Slam2dOptions, ReadsTheWindowGrowthKeys) {
   EXPECT_EQ(Slam2dOptions{}.loop_closure.window_growth_per_m, 0.0);  // off unless configured
   ConfigMap negative = ConfigMap::load_string("loop_closure: {window_growth_per_m: -0.1}\n", "t.yaml");
   EXPECT_THROW(read_slam2d_options(negative), ConfigError);
+}
+
+TEST(Slam2dOptions, ReadsTheWideRotationSearchKeys) {
+  ConfigMap ok = ConfigMap::load_string(
+      "local_matching: {wide_rotation_search_window_deg: 45.0, wide_search_min_fit_fraction: 0.25, "
+      "wide_search_max_fit_ratio: 0.9}\n",
+      "t.yaml");
+  const Slam2dOptions o = read_slam2d_options(ok);
+  EXPECT_EQ(o.local.wide_rotation_search_window_deg, 45.0);
+  EXPECT_EQ(o.local.wide_search_min_fit_fraction, 0.25);
+  EXPECT_EQ(o.local.wide_search_max_fit_ratio, 0.9);
+  EXPECT_EQ(Slam2dOptions{}.local.wide_rotation_search_window_deg, 0.0);  // off unless configured
+  ConfigMap too_wide = ConfigMap::load_string("local_matching: {wide_rotation_search_window_deg: 200.0}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(too_wide), ConfigError);
+  ConfigMap ratio = ConfigMap::load_string("local_matching: {wide_search_max_fit_ratio: 1.5}\n", "t.yaml");
+  EXPECT_THROW(read_slam2d_options(ratio), ConfigError);
 }
 
 TEST(Slam2dOptions, ReadsTheSearchBudgetKeys) {

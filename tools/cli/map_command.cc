@@ -214,6 +214,8 @@ int run_map(const MapArguments& a) {
     j["slam_config"] = slam_path.string();
     j["scans"] = s.scans;
     j["matched_scans"] = s.matched_scans;
+    j["wide_rotation_searches"] = s.wide_rotation_searches;
+    j["wide_rotation_adopted"] = s.wide_rotation_adopted;
     j["scan_nodes"] = s.scan_nodes;
     j["submaps"] = s.submaps;
     j["finished_submaps"] = s.finished_submaps;

@@ -12,6 +12,10 @@ namespace cairn::mapping {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Translation step of the wide search, in coarse cells. Every other cell costs a quarter, but on csail
+// (odometry 0.16 m and 6 deg off per scan at the median) it lost scans the one-cell step found:
+// degraded ATE 0.19 -> 0.41 m (2026-12-25).
+constexpr int kWideSearchCellsPerShift = 1;
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -60,13 +64,40 @@ std::vector<Eigen::Vector2d> LocalSlam2d::voxel_filter(const std::vector<Eigen::
   return out;
 }
 
-Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points,
-                                     const Rigid2d& seed) const {
+namespace {
+
+// Sum of min(|Phi|, tau) over the points shifted by `shift`, unknown cells at tau; stops once it
+// reaches `stop_at` (the caller only needs to know it is not better).
+double clamped_tsdf_sum(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& shift,
+                        double stop_at) {
   const double tau = grid.truncation_distance_m();
+  double score = 0.0;
+  TsdfGrid2d::BlockCursor cursor;
+  for (const Eigen::Vector2d& p : points) {
+    const TsdfCell2d* c = grid.find(grid.cell_index(p + shift), cursor);
+    score += (c != nullptr && c->weight > 0.0F) ? std::min(std::fabs(static_cast<double>(c->sdf_m)), tau) : tau;
+    if (score >= stop_at) break;
+  }
+  return score;
+}
+
+}  // namespace
+
+double LocalSlam2d::fit_m(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points, const Rigid2d& T_map_sensor) {
+  if (points.empty()) return grid.truncation_distance_m();
+  std::vector<Eigen::Vector2d> in_map(points.size());
+  for (std::size_t k = 0; k < points.size(); ++k) in_map[k] = T_map_sensor * points[k];
+  return clamped_tsdf_sum(grid, in_map, Eigen::Vector2d::Zero(), std::numeric_limits<double>::infinity()) /
+         static_cast<double>(points.size());
+}
+
+Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points,
+                                     const Rigid2d& seed, double window_deg, double translation_window_m,
+                                     int cells_per_shift) const {
   const double step = std::max(options_.rotation_search_step_deg, 1e-3) * kDegToRad;
-  const int angles = static_cast<int>(std::floor(options_.rotation_search_window_deg * kDegToRad / step + 1e-9));
-  const double t_step = grid.resolution_m();
-  const int shifts = static_cast<int>(std::floor(options_.translation_search_window_m / t_step + 1e-9));
+  const int angles = static_cast<int>(std::floor(window_deg * kDegToRad / step + 1e-9));
+  const double t_step = grid.resolution_m() * cells_per_shift;
+  const int shifts = static_cast<int>(std::floor(translation_window_m / t_step + 1e-9));
   if (angles == 0 && shifts == 0) return seed;
   Rigid2d best = seed;
   double best_score = std::numeric_limits<double>::infinity();
@@ -78,13 +109,7 @@ Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<E
     for (int ix = -shifts; ix <= shifts; ++ix) {
       for (int iy = -shifts; iy <= shifts; ++iy) {
         const Eigen::Vector2d shift(ix * t_step, iy * t_step);
-        double score = 0.0;
-        TsdfGrid2d::BlockCursor cursor;
-        for (const Eigen::Vector2d& p : rotated) {
-          const TsdfCell2d* c = grid.find(grid.cell_index(p + shift), cursor);
-          score += (c != nullptr && c->weight > 0.0F) ? std::min(std::fabs(static_cast<double>(c->sdf_m)), tau) : tau;
-          if (score >= best_score) break;
-        }
+        const double score = clamped_tsdf_sum(grid, rotated, shift, best_score);
         // Prefer the seed on ties (a, ix, iy closest to zero are visited in no special order, so
         // only a strictly better score replaces the best).
         const bool at_seed = a == 0 && ix == 0 && iy == 0;
@@ -98,26 +123,57 @@ Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<E
   return best;
 }
 
-Rigid2d LocalSlam2d::register_scan(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
-                                   const Rigid2d& seed_local, bool& matched) const {
-  matched = false;
-  const Rigid2d seed = submap.T_local_submap().inverse() * seed_local;
-  Rigid2d estimate = search_rotation(submap.coarse(), points, seed);
+std::optional<Rigid2d> LocalSlam2d::match_in_window(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
+                                                     const Rigid2d& seed, double window_deg,
+                                                     double translation_window_m, int cells_per_shift) const {
+  Rigid2d estimate = search_rotation(submap.coarse(), points, seed, window_deg, translation_window_m, cells_per_shift);
   if (Result<TsdfScanMatch2d> coarse = coarse_matcher_.match(submap.coarse(), points, estimate)) {
     estimate = coarse->T_map_sensor;
   } else {
-    return seed_local;
+    return std::nullopt;
   }
   if (Result<TsdfScanMatch2d> fine = fine_matcher_.match(submap.fine(), points, estimate)) {
     estimate = fine->T_map_sensor;
   }
   const Rigid2d correction = seed.inverse() * estimate;
-  if (correction.translation().norm() > options_.max_correction_m ||
-      std::fabs(wrap(correction.angle_rad())) > options_.max_correction_deg * kDegToRad) {
-    return seed_local;
+  // The window the search covered plus what the continuous refinement may add to it.
+  const double max_angle_deg = options_.max_correction_deg + (window_deg - options_.rotation_search_window_deg);
+  const double max_m = options_.max_correction_m + (translation_window_m - options_.translation_search_window_m);
+  if (correction.translation().norm() > max_m ||
+      std::fabs(wrap(correction.angle_rad())) > max_angle_deg * kDegToRad) {
+    return std::nullopt;
   }
+  return estimate;
+}
+
+Rigid2d LocalSlam2d::register_scan(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
+                                   const Rigid2d& seed_local, bool& matched) {
+  matched = false;
+  const Rigid2d seed = submap.T_local_submap().inverse() * seed_local;
+  std::optional<Rigid2d> estimate = match_in_window(submap, points, seed, options_.rotation_search_window_deg,
+                                                            options_.translation_search_window_m, 1);
+  const double tau = submap.coarse().truncation_distance_m();
+  double fit = estimate ? fit_m(submap.coarse(), points, *estimate) : tau;
+  const bool wide = options_.wide_rotation_search_window_deg > options_.rotation_search_window_deg;
+  if (wide && fit > options_.wide_search_min_fit_fraction * tau) {
+    // A poor fit at the odometry's rotation: its rotation may be off by more than the narrow window
+    // (an in-place turn, a slipping wheel); the wider search is kept only when it fits better.
+    ++wide_searches_;
+    if (std::optional<Rigid2d> w = match_in_window(submap, points, seed, options_.wide_rotation_search_window_deg,
+                                                          std::max(options_.wide_translation_search_window_m,
+                                                                   options_.translation_search_window_m),
+                                                          kWideSearchCellsPerShift)) {
+      const double wide_fit = fit_m(submap.coarse(), points, *w);
+      if (wide_fit < options_.wide_search_max_fit_ratio * fit) {
+        estimate = w;
+        fit = wide_fit;
+        ++wide_adopted_;
+      }
+    }
+  }
+  if (!estimate) return seed_local;
   matched = true;
-  return submap.T_local_submap() * estimate;
+  return submap.T_local_submap() * *estimate;
 }
 
 LocalScanResult2d LocalSlam2d::add_scan(const LaserScan2d& scan, const Rigid2d& odometry_pose) {

@@ -783,6 +783,8 @@ Slam2dStatistics Slam2d::statistics() const {
   Slam2dStatistics s;
   s.scans = impl_->local.scans();
   s.matched_scans = impl_->local.matched_scans();
+  s.wide_rotation_searches = impl_->local.wide_searches();
+  s.wide_rotation_adopted = impl_->local.wide_searches_adopted();
   s.scan_nodes = impl_->node_scans.size();
   s.submaps = impl_->submap_records.size();
   s.finished_submaps = impl_->finished_count;

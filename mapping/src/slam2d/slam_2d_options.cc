@@ -39,6 +39,13 @@ Slam2dOptions read_slam2d_options(ConfigMap& root) {
   if (std::optional<ConfigMap> m = root.optional_map("local_matching")) {
     LocalSlam2dOptions& l = o.local;
     l.rotation_search_window_deg = m->optional<double>("rotation_search_window_deg", l.rotation_search_window_deg, {0.0, 180.0});
+    l.wide_rotation_search_window_deg =
+        m->optional<double>("wide_rotation_search_window_deg", l.wide_rotation_search_window_deg, {0.0, 180.0});
+    l.wide_search_min_fit_fraction =
+        m->optional<double>("wide_search_min_fit_fraction", l.wide_search_min_fit_fraction, {0.0, 1.0});
+    l.wide_search_max_fit_ratio = m->optional<double>("wide_search_max_fit_ratio", l.wide_search_max_fit_ratio, {0.0, 1.0});
+    l.wide_translation_search_window_m =
+        m->optional<double>("wide_translation_search_window_m", l.wide_translation_search_window_m, {0.0, 2.0});
     l.rotation_search_step_deg = m->optional<double>("rotation_search_step_deg", l.rotation_search_step_deg, {0.01, 45.0});
     l.translation_search_window_m =
         m->optional<double>("translation_search_window_m", l.translation_search_window_m, {0.0, 5.0});

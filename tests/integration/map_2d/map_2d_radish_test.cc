@@ -124,11 +124,13 @@ TEST(Map2dRadish, AcesLockstepStaysWithinItsErrorBoundsAsIsAndDegraded) {
 
   const MapRun as_is = map_log(*log, raw_odometry(*log), options);
   print("aces", as_is);
-  // Measured with the committed parameters: ATE 0.15 m, rel1 0.060 m, rel10 0.14 m.
+  // Measured with the committed parameters: ATE 0.098 m, rel1 0.044 m, rel10 0.076 m (issue goal on
+  // the degraded log: ATE <= 0.2 m, rel10 <= 0.1 m).
   const Scores s = score(as_is.estimate, as_is.reference);
-  EXPECT_LT(s.ate_rmse_m, 0.35);
-  EXPECT_LT(s.rel1_mean_m, 0.08);
-  EXPECT_LT(s.rel10_mean_m, 0.25);
+  EXPECT_LT(s.ate_rmse_m, 0.2);
+  EXPECT_LT(s.rel1_mean_m, 0.06);
+  EXPECT_LT(s.rel10_mean_m, 0.1);
+  EXPECT_GT(as_is.stats.wide_rotation_adopted, 0U);  // aces' odometry gets some in-place turns far wrong
   EXPECT_GT(as_is.stats.loop_closures, 0U);
 
   const MapRun degraded = map_log(*log, degraded_odometry(*log), options);
@@ -136,10 +138,10 @@ TEST(Map2dRadish, AcesLockstepStaysWithinItsErrorBoundsAsIsAndDegraded) {
   const Scores d = score(degraded.estimate, degraded.reference);
   const Scores odom = score(degraded.odometry, degraded.reference);
   EXPECT_GT(odom.ate_rmse_m, 1.0);  // the degraded odometry alone is off by metres (29 m)
-  // Measured: ATE 0.20 m, rel1 0.059 m, rel10 0.16 m.
-  EXPECT_LT(d.ate_rmse_m, 0.35);
-  EXPECT_LT(d.rel1_mean_m, 0.08);
-  EXPECT_LT(d.rel10_mean_m, 0.25);
+  // Measured: ATE 0.092 m, rel1 0.041 m, rel10 0.075 m.
+  EXPECT_LT(d.ate_rmse_m, 0.2);
+  EXPECT_LT(d.rel1_mean_m, 0.06);
+  EXPECT_LT(d.rel10_mean_m, 0.1);
 }
 
 TEST(Map2dRadish, LockstepRunsAreReproducible) {

@@ -7,7 +7,11 @@
 //      coarse grid, scoring sum min(|Phi|, tau) with unknown cells at tau (covers the odometry's
 //      rotational uncertainty);
 //   2. TsdfScanMatcher2d (Levenberg-Marquardt) on the coarse grid;
-//   3. the same on the fine grid.
+//   3. the same on the fine grid;
+//   4. escalation (wide_rotation_search_window_deg > 0): if the result fits poorly (mean
+//      min(|Phi|, tau) on the coarse grid above wide_search_min_fit_fraction x tau, or no match), steps
+//      1-3 again over the wide rotation window, kept only when that fit is below
+//      wide_search_max_fit_ratio x the narrow one (odometry whose rotation is far off: in-place turns).
 // A match that moves farther from the seed than max_correction_* is rejected (the seed is kept).
 // A motion filter decides whether the scan is inserted into the active submaps (and becomes a pose
 // graph node): only after the pose moved max_distance_m or turned max_angle_deg, or after max_time_s.
@@ -48,6 +52,14 @@ struct LocalSlam2dOptions {
   TsdfScanMatcher2dOptions fine_matcher;
   double max_correction_m = 0.5;
   double max_correction_deg = 10.0;
+  // Escalation: when the narrow match fits poorly (mean min(|Phi|, tau) on the coarse grid above this
+  // fraction of tau, or no match), the search is repeated over +- this window; the wider result is
+  // kept only if its fit is below wide_search_max_fit_ratio x the narrow one (clearly better: in a
+  // corridor a far rotation can fit about as well). 0 (or not above rotation_search_window_deg) = off.
+  double wide_rotation_search_window_deg = 0.0;
+  double wide_search_min_fit_fraction = 0.3;
+  double wide_search_max_fit_ratio = 0.85;
+  double wide_translation_search_window_m = 0.0;  // +- of the wide search (at least translation_search_window_m), step 2 coarse cells
   MotionFilter2dOptions motion_filter;
 };
 
@@ -97,12 +109,23 @@ class LocalSlam2d {
   // The valid beams of a scan within the range limits, and their voxel-filtered subset.
   static std::vector<Eigen::Vector2d> valid_points(const LaserScan2d& scan, float min_range_m, float max_range_m);
   static std::vector<Eigen::Vector2d> voxel_filter(const std::vector<Eigen::Vector2d>& points, double cell_m);
+  // Mean min(|Phi|, tau) of the points at T_map_sensor, unknown cells at tau (tau for no point).
+  static double fit_m(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points, const Rigid2d& T_map_sensor);
+  // Scans given the wider rotation search, and those where its result was kept (this object's, not
+  // saved in the state).
+  std::size_t wide_searches() const { return wide_searches_; }
+  std::size_t wide_searches_adopted() const { return wide_adopted_; }
 
  private:
   Rigid2d register_scan(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points, const Rigid2d& seed,
-                        bool& matched) const;
-  Rigid2d search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points,
-                          const Rigid2d& seed) const;
+                        bool& matched);
+  // Rotation search over +- window_deg, then coarse and fine refinement; nullopt when a refinement
+  // fails or the correction exceeds the limits (max_correction_deg grows with the window).
+  std::optional<Rigid2d> match_in_window(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
+                                         const Rigid2d& seed, double window_deg, double translation_window_m,
+                                         int cells_per_shift) const;
+  Rigid2d search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points, const Rigid2d& seed,
+                          double window_deg, double translation_window_m, int cells_per_shift) const;
 
   LocalSlam2dOptions options_;
   TsdfScanMatcher2d coarse_matcher_;
@@ -115,6 +138,8 @@ class LocalSlam2d {
   Time last_inserted_stamp_;
   std::size_t scans_ = 0;
   std::size_t matched_ = 0;
+  std::size_t wide_searches_ = 0;
+  std::size_t wide_adopted_ = 0;
   double matching_time_s_ = 0.0;
   double insertion_time_s_ = 0.0;
 };

@@ -46,6 +46,8 @@ namespace cairn::mapping {
 struct Slam2dStatistics {
   std::size_t scans = 0;
   std::size_t matched_scans = 0;         // local registration accepted
+  std::size_t wide_rotation_searches = 0;  // scans whose poor narrow fit escalated to the wide rotation search
+  std::size_t wide_rotation_adopted = 0;   // ... where the wide result fitted clearly better and was kept
   std::size_t scan_nodes = 0;
   std::size_t submaps = 0;
   std::size_t finished_submaps = 0;
