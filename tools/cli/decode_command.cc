@@ -11,6 +11,7 @@ int dispatch(const DecodeArguments& a) {
   if (a.sensor == "ouster") return decode_ouster(a);
   if (a.sensor == "xsens") return decode_xsens(a);
   if (a.sensor == "candump") return decode_candump(a);
+  if (a.sensor == "bgeigie") return decode_bgeigie(a);
   return decode_ti_mmwave(a);
 }
 }  // namespace
@@ -18,10 +19,10 @@ int dispatch(const DecodeArguments& a) {
 void add_decode_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("decode", "Show what a decoder makes of a capture (points, IMU samples, frames)");
   auto a = std::make_shared<DecodeArguments>();
-  cmd->add_option("--sensor", a->sensor, "Decoder: vlp16, vlp32c, hdl32e, ouster, xsens, candump, ti-mmwave")
+  cmd->add_option("--sensor", a->sensor, "Decoder: vlp16, vlp32c, hdl32e, ouster, xsens, candump, ti-mmwave, bgeigie")
       ->required()
-      ->check(CLI::IsMember({"vlp16", "vlp32c", "hdl32e", "ouster", "xsens", "candump", "ti-mmwave"}));
-  cmd->add_option("input", a->input, "pcap for lidars, raw byte stream for xsens and ti-mmwave, candump -l log")
+      ->check(CLI::IsMember({"vlp16", "vlp32c", "hdl32e", "ouster", "xsens", "candump", "ti-mmwave", "bgeigie"}));
+  cmd->add_option("input", a->input, "pcap for lidars, raw byte stream for xsens and ti-mmwave, candump -l log, bGeigie log")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--metadata", a->metadata, "Ouster sensor metadata JSON")->check(CLI::ExistingFile);

@@ -10,12 +10,12 @@
 namespace cairn::cli {
 
 struct DecodeArguments {
-  std::string sensor;                                // vlp16, vlp32c, hdl32e, ouster, xsens, candump, ti-mmwave
-  std::filesystem::path input;                       // pcap (lidars), raw byte stream (xsens, ti-mmwave), candump log
+  std::string sensor;                                // vlp16, vlp32c, hdl32e, ouster, xsens, candump, ti-mmwave, bgeigie
+  std::filesystem::path input;                       // pcap (lidars), raw byte stream (xsens, ti-mmwave), candump or bGeigie log
   std::optional<std::filesystem::path> metadata;     // Ouster metadata JSON
   std::optional<std::filesystem::path> calibration;  // Velodyne calibration YAML
   std::optional<std::filesystem::path> csv;          // one row per point: x,y,z,intensity,ring,azimuth_deg,distance_m,time_s
-  std::optional<std::filesystem::path> json;         // one object per message (xsens, candump, ti-mmwave)
+  std::optional<std::filesystem::path> json;         // one object per message (xsens, candump, ti-mmwave, bgeigie)
   bool ouster_digest = false;                        // print the *_digest.json structure on stdout
 };
 
@@ -26,5 +26,6 @@ int decode_ouster(const DecodeArguments& a);
 int decode_xsens(const DecodeArguments& a);
 int decode_candump(const DecodeArguments& a);
 int decode_ti_mmwave(const DecodeArguments& a);
+int decode_bgeigie(const DecodeArguments& a);
 
 }  // namespace cairn::cli
