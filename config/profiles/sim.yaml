@@ -52,6 +52,17 @@ sources:
     mount:
       translation_m: [0.35, 0.0, 0.30]
 
+  # Safecast bGeigie Nano: one log line every 5 s (only the workshop-radiation course simulates a
+  # source). Recorded and replayed; cairnd does not decode it yet, so it is not monitored.
+  - name: dosimeter
+    device: safecast_bgeigie
+    serial: {device_path: /tmp/cairn-sim/dosimeter, baud_rate: 9600}
+    expected_rate_hz: 0
+    critical: false
+    queue: {depth: 64}
+    mount:
+      translation_m: [-0.20, 0.0, 0.45]
+
 realtime:
   enabled: false                   # the simulator runs without CAP_SYS_NICE
 

@@ -55,7 +55,8 @@ TransportKind transport_for(DeviceKind device) {
     case DeviceKind::kVelodyneHdl32e:
     case DeviceKind::kOuster: return TransportKind::kUdp;
     case DeviceKind::kXsensMti:
-    case DeviceKind::kTiMmwaveRadar: return TransportKind::kSerial;
+    case DeviceKind::kTiMmwaveRadar:
+    case DeviceKind::kSafecastBgeigie: return TransportKind::kSerial;
     case DeviceKind::kCanopenTrackEncoders: return TransportKind::kCan;
     case DeviceKind::kV4l2Camera: return TransportKind::kV4l2;
     case DeviceKind::kGpioIndexPulse: return TransportKind::kGpio;
@@ -343,7 +344,8 @@ SourceOptions read_source(ConfigMap& map, SourceNodes& nodes) {
                  {"ti_mmwave_radar", DeviceKind::kTiMmwaveRadar},
                  {"v4l2_camera", DeviceKind::kV4l2Camera},
                  {"gpio_index_pulse", DeviceKind::kGpioIndexPulse},
-                 {"carmen_laser_log", DeviceKind::kCarmenLaserLog}});
+                 {"carmen_laser_log", DeviceKind::kCarmenLaserLog},
+                 {"safecast_bgeigie", DeviceKind::kSafecastBgeigie}});
 
   // Exactly one transport block.
   std::vector<std::string_view> present;
@@ -727,6 +729,7 @@ const char* to_string(DeviceKind kind) {
     case DeviceKind::kV4l2Camera: return "v4l2_camera";
     case DeviceKind::kGpioIndexPulse: return "gpio_index_pulse";
     case DeviceKind::kCarmenLaserLog: return "carmen_laser_log";
+    case DeviceKind::kSafecastBgeigie: return "safecast_bgeigie";
   }
   return "unknown";
 }

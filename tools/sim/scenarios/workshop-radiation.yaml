@@ -1,7 +1,7 @@
 # Workshop with a presumed radiation source (thesis 7.2.1): a 23 m x 10 m hall with tables and
 # shelves, a small narrow room at the rear behind a 1 m door (modelled open), the robot starting in the
-# top-left corner and the source on the rear table at the right end (x 21.0, y 8.6, z 0.9; the
-# dosimeter model is not in the simulator yet).
+# top-left corner and the source on the rear table at the right end (x 21.0, y 8.6, z 0.9), seen by
+# the robot's bGeigie dosimeter: 50 µSv/h at 1 m (about a 1.2 GBq Cs-137 source), 0.1 µSv/h background.
 description: "23 m x 10 m workshop with tables, a door and a small rear room"
 profile: ../../../config/profiles/sim.yaml
 duration_s: 180
@@ -86,3 +86,8 @@ sensors:
   imu: {rate_hz: 400}
   tracks: {}
   radar: {}
+  dosimeter:
+    sources:
+      - {position_m: [21.0, 8.6, 0.9], dose_rate_usv_h_at_1m: 50}
+    background_usv_h: 0.1
+    attenuation_per_m: 15

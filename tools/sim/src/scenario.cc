@@ -264,6 +264,21 @@ void read_sensors(ConfigMap m, Scenario& s) {
     o.detection_probability = v->optional<double>("detection_probability", o.detection_probability, {0.0, 1.0});
     o.max_detections = v->optional<std::uint32_t>("max_detections", o.max_detections, {1U, 1000U});
   }
+  if (auto v = m.optional_map("dosimeter")) {
+    DosimeterOptions& o = s.dosimeter;
+    o.enabled = true;
+    o.source = v->optional<std::string>("source", o.source);
+    for (ConfigMap r : v->optional_map_list("sources")) {
+      RadiationSource source;
+      source.position_m = vec3(r.required_array<double, 3>("position_m"));
+      source.dose_rate_usv_h_at_1m = r.required<double>("dose_rate_usv_h_at_1m", {0.0, 1e6});
+      o.sources.push_back(source);
+    }
+    o.background_usv_h = v->optional<double>("background_usv_h", o.background_usv_h, {0.0, 1e3});
+    o.attenuation_per_m = v->optional<double>("attenuation_per_m", o.attenuation_per_m, {0.0, 1e3});
+    o.cpm_per_usv_h = v->optional<double>("cpm_per_usv_h", o.cpm_per_usv_h, {1.0, 1e6});
+    o.device_id = v->optional<std::uint32_t>("device_id", o.device_id, {0U, 99999U});
+  }
 }
 
 }  // namespace

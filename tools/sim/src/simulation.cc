@@ -4,6 +4,7 @@
 
 #include "cairn/daemon/raw_recording_writer.h"
 #include "cairn/drivers/ouster/ouster_metadata.h"
+#include "cairn/sim/dosimeter_simulator.h"
 #include "cairn/sim/gpio_index_simulator.h"
 #include "cairn/sim/mount_model.h"
 #include "cairn/sim/ouster_simulator.h"
@@ -81,6 +82,12 @@ Simulation::Simulation(const Scenario& scenario, const SimulationOptions& option
     devices_.push_back(std::make_unique<RadarSimulator>(scenario.radar, world, *trajectory_, src.T_base_sensor,
                                                         stream_of(src.name, "data"), src.serial.baud_rate, start_,
                                                         duration_s_, options.seed));
+  }
+  if (scenario.dosimeter.enabled) {
+    const auto& src = source(scenario.dosimeter.source, daemon::DeviceKind::kSafecastBgeigie);
+    devices_.push_back(std::make_unique<DosimeterSimulator>(scenario.dosimeter, world, *trajectory_,
+                                                            src.T_base_sensor, stream_of(src.name, "data"),
+                                                            src.serial.baud_rate, start_, duration_s_, options.seed));
   }
 }
 

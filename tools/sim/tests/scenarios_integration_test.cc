@@ -7,9 +7,11 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "cairn/core/config_error.h"
 #include "cairn/core/mcap_reader.h"
+#include "cairn/drivers/dosimeter/bgeigie_log_line.h"
 #include "cairn/sim/scenario.h"
 #include "cairn/sim/simulation.h"
 
@@ -62,9 +64,39 @@ TEST(Scenarios, EveryScenarioRunsOneSecondAndRecordsTheExpectedChannels) {
     EXPECT_EQ(counts["/imu/data"], 400U);
     EXPECT_EQ(counts["/tracks/data"], 100U * 3U + 10U * 2U);  // SYNC + 2 TPDOs per 10 ms, heartbeats
     EXPECT_EQ(counts["/radar/data"], 10U);
+    EXPECT_EQ(counts["/dosimeter/data"], 0U);  // its first line comes at 5 s
     std::filesystem::remove(out);
   }
   EXPECT_EQ(count, 9U);
+}
+
+// The workshop's dosimeter: a bGeigie line every 5 s on its serial channel, which cairn's parser reads.
+TEST(Scenarios, WorkshopRecordsDosimeterLinesTheParserReads) {
+  const Scenario scenario = load_scenario(kScenarios / "workshop-radiation.yaml");
+  ASSERT_TRUE(scenario.dosimeter.enabled);
+  ASSERT_EQ(scenario.dosimeter.sources.size(), 1U);
+  SimulationOptions options;
+  options.duration_s = 11.0;
+  Simulation sim(scenario, options);
+  const auto out = temp_file("workshop-dosimeter.mcap");
+  sim.record(out);
+  McapReader reader(out);
+  std::map<std::uint16_t, std::string> topics;
+  for (const McapChannel& c : reader.channels()) topics[c.id] = c.topic;
+  std::vector<drivers::BgeigieReading> readings;
+  const McapReadResult r = reader.read_messages([&](const McapMessageView& m) {
+    if (topics[m.channel_id] != "/dosimeter/data") return true;
+    std::string line(reinterpret_cast<const char*>(m.data.data()), m.data.size());
+    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+    const Result<drivers::BgeigieLine> parsed = drivers::parse_bgeigie_line(line, readings.size() + 1);
+    EXPECT_TRUE(parsed) << parsed.error().message;
+    if (parsed) readings.push_back(parsed->reading);
+    return true;
+  });
+  EXPECT_TRUE(r.complete) << r.error;
+  ASSERT_EQ(readings.size(), 2U);  // at 5 and 10 s
+  EXPECT_EQ(readings[1].total_counts, readings[0].total_counts + readings[1].counts_in_5_s);
+  std::filesystem::remove(out);
 }
 
 TEST(Scenarios, SameSeedGivesIdenticalRecordingsAndAnotherSeedDiffers) {

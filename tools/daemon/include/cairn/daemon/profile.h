@@ -31,7 +31,8 @@ enum class DeviceKind {
   kTiMmwaveRadar,
   kV4l2Camera,
   kGpioIndexPulse,
-  kCarmenLaserLog,  // 2D benchmark logs (replay only)
+  kCarmenLaserLog,    // 2D benchmark logs (replay only)
+  kSafecastBgeigie,   // dosimeter: bGeigie log lines on a serial port (recorded; not decoded in cairnd yet)
 };
 
 enum class OverflowPolicy {

@@ -52,5 +52,6 @@ inline constexpr std::uint64_t kStreamRadar = 5;
 inline constexpr std::uint64_t kStreamOuster = 6;
 inline constexpr std::uint64_t kStreamOusterImu = 7;
 inline constexpr std::uint64_t kStreamGpioIndex = 8;
+inline constexpr std::uint64_t kStreamDosimeter = 9;
 
 }  // namespace cairn::sim

@@ -107,6 +107,26 @@ struct RadarOptions {
   std::uint32_t max_detections = 100;
 };
 
+// A point gamma source: dose rate at 1 m in air (µSv/h), falling off with the inverse square.
+struct RadiationSource {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double dose_rate_usv_h_at_1m = 0.0;
+};
+
+// A Safecast bGeigie Nano on the robot: every 5 s one log line (drivers' append_bgeigie_line) on its
+// serial port. Counts are Poisson at (background + the sources' dose rates, each attenuated by
+// exp(-attenuation_per_m x the path through solids)) x cpm_per_usv_h; CPM is the sum of the last 12
+// five-second counts, valid once 12 are in (as the device reports it). GPS invalid (indoors).
+struct DosimeterOptions {
+  bool enabled = false;
+  std::string source = "dosimeter";
+  std::vector<RadiationSource> sources;
+  double background_usv_h = 0.1;
+  double attenuation_per_m = 15.0;    // ~ concrete at 662 keV (Cs-137); one value for every solid
+  double cpm_per_usv_h = 334.0;       // LND 7317 (Safecast)
+  std::uint32_t device_id = 3001;
+};
+
 struct Scenario {
   std::filesystem::path file;
   std::string name;  // file stem
@@ -121,6 +141,7 @@ struct Scenario {
   ImuOptions imu;
   TracksOptions tracks;
   RadarOptions radar;
+  DosimeterOptions dosimeter;
 };
 
 // Throws cairn::ConfigError (syntax, schema) or std::runtime_error (a mesh that cannot be read).
