@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "cairn/mapping/slam3d/active_submaps_3d.h"
@@ -78,8 +80,10 @@ Drive drifting_drive(bool build_submaps) { return Drive(0.5, 1.08, 1.025, 0.15 *
 double position_error(const Rigid3d& a, const Rigid3d& b) { return (a.translation() - b.translation()).norm(); }
 double rotation_error_deg(const Rigid3d& a, const Rigid3d& b) { return a.rotation().angularDistance(b.rotation()) / kDeg; }
 
+// Per process: ctest runs every case of this file as its own process, in parallel.
 std::filesystem::path temp_file(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("cairn_global_slam_3d_state_test_" + name);
+  return std::filesystem::temp_directory_path() /
+         ("cairn_global_slam_3d_state_test_" + std::to_string(::getpid()) + "_" + name);
 }
 
 void expect_same_pose(const Rigid3d& a, const Rigid3d& b, double tolerance, const std::string& what) {
