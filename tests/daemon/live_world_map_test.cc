@@ -129,6 +129,24 @@ TEST(LiveWorldMap, BackgroundReassemblyEqualsTheInlineOneWithTheSweepsAddedMeanw
   EXPECT_NEAR(max_y_error(background.map(), 17.95), 0.9, 0.01);  // sweep 8: 3 sweeps past the correction
 }
 
+// The worker finished the assembly and sleeps (caught up) before the sweeps come: poll() right after
+// them must wait until the worker has inserted them, not swap in a map without them (it did: the
+// sanitizer build's timing lost sweeps this way).
+TEST(LiveWorldMap, SweepsQueuedAfterTheWorkerCaughtUpAreInTheSwappedMap) {
+  LiveWorldMap inline_map(options(false));
+  LiveWorldMap background(options(true));
+  const Rigid3d T_world_local = truth(5) * odometry(5).inverse();
+  for (LiveWorldMap* m : {&inline_map, &background}) {
+    for (std::size_t k = 0; k < 6; ++k) m->insert(k, sweep(k), odometry(k), Rigid3d());
+    ASSERT_TRUE(m->request_reassembly(optimised(6)));
+    if (m == &background) std::this_thread::sleep_for(std::chrono::milliseconds(300));  // assembled, asleep
+    for (std::size_t k = 6; k < 9; ++k) m->insert(k, sweep(k), odometry(k), T_world_local);
+  }
+  ASSERT_TRUE(poll_until_swapped(background));
+  EXPECT_EQ(background.stats().reinserted_sweeps, 3U);
+  EXPECT_EQ(sorted_points(background.map()), sorted_points(inline_map.map()));
+}
+
 TEST(LiveWorldMap, FinishGivesWhatTheChunkedMapAssembles) {
   LiveWorldMap live(options(true));
   mapping::ChunkedPointCloudMap chunks(options(true).chunks);

@@ -164,7 +164,8 @@ bool LiveWorldMap::poll() {
   const auto start = std::chrono::steady_clock::now();
   Build& b = *build_;
   const std::lock_guard<std::mutex> lock(b.mutex);
-  if (!b.caught_up) return false;
+  // caught_up is stale while sweeps queued after the worker went to sleep wait for it to wake.
+  if (!b.caught_up || !b.queue.empty()) return false;
   b.taken = true;
   b.wake.notify_one();
   reassembling_ = false;
