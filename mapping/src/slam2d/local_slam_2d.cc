@@ -12,10 +12,6 @@ namespace cairn::mapping {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
-// Translation step of the wide search, in coarse cells. Every other cell costs a quarter, but on csail
-// (odometry 0.16 m and 6 deg off per scan at the median) it lost scans the one-cell step found:
-// degraded ATE 0.19 -> 0.41 m (2026-12-25).
-constexpr int kWideSearchCellsPerShift = 1;
 
 double wrap(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -92,11 +88,12 @@ double LocalSlam2d::fit_m(const TsdfGrid2d& grid, const std::vector<Eigen::Vecto
 }
 
 Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points,
-                                     const Rigid2d& seed, double window_deg, double translation_window_m,
-                                     int cells_per_shift) const {
+                                     const Rigid2d& seed, double window_deg, double translation_window_m) const {
   const double step = std::max(options_.rotation_search_step_deg, 1e-3) * kDegToRad;
   const int angles = static_cast<int>(std::floor(window_deg * kDegToRad / step + 1e-9));
-  const double t_step = grid.resolution_m() * cells_per_shift;
+  // One coarse cell, in the wide search too: every other cell costs a quarter, but on csail (odometry
+  // 0.16 m and 6 deg off per scan at the median) it lost scans: degraded ATE 0.19 -> 0.41 m (2026-12-25).
+  const double t_step = grid.resolution_m();
   const int shifts = static_cast<int>(std::floor(translation_window_m / t_step + 1e-9));
   if (angles == 0 && shifts == 0) return seed;
   Rigid2d best = seed;
@@ -125,8 +122,8 @@ Rigid2d LocalSlam2d::search_rotation(const TsdfGrid2d& grid, const std::vector<E
 
 std::optional<Rigid2d> LocalSlam2d::match_in_window(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
                                                      const Rigid2d& seed, double window_deg,
-                                                     double translation_window_m, int cells_per_shift) const {
-  Rigid2d estimate = search_rotation(submap.coarse(), points, seed, window_deg, translation_window_m, cells_per_shift);
+                                                     double translation_window_m) const {
+  Rigid2d estimate = search_rotation(submap.coarse(), points, seed, window_deg, translation_window_m);
   if (Result<TsdfScanMatch2d> coarse = coarse_matcher_.match(submap.coarse(), points, estimate)) {
     estimate = coarse->T_map_sensor;
   } else {
@@ -150,23 +147,20 @@ Rigid2d LocalSlam2d::register_scan(const Submap2d& submap, const std::vector<Eig
                                    const Rigid2d& seed_local, bool& matched) {
   matched = false;
   const Rigid2d seed = submap.T_local_submap().inverse() * seed_local;
-  std::optional<Rigid2d> estimate = match_in_window(submap, points, seed, options_.rotation_search_window_deg,
-                                                            options_.translation_search_window_m, 1);
-  const double tau = submap.coarse().truncation_distance_m();
-  double fit = estimate ? fit_m(submap.coarse(), points, *estimate) : tau;
+  std::optional<Rigid2d> estimate =
+      match_in_window(submap, points, seed, options_.rotation_search_window_deg, options_.translation_search_window_m);
   const bool wide = options_.wide_rotation_search_window_deg > options_.rotation_search_window_deg;
+  const double tau = submap.coarse().truncation_distance_m();
+  const double fit = !wide ? 0.0 : estimate ? fit_m(submap.coarse(), points, *estimate) : tau;
   if (wide && fit > options_.wide_search_min_fit_fraction * tau) {
     // A poor fit at the odometry's rotation: its rotation may be off by more than the narrow window
     // (an in-place turn, a slipping wheel); the wider search is kept only when it fits better.
     ++wide_searches_;
     if (std::optional<Rigid2d> w = match_in_window(submap, points, seed, options_.wide_rotation_search_window_deg,
                                                           std::max(options_.wide_translation_search_window_m,
-                                                                   options_.translation_search_window_m),
-                                                          kWideSearchCellsPerShift)) {
-      const double wide_fit = fit_m(submap.coarse(), points, *w);
-      if (wide_fit < options_.wide_search_max_fit_ratio * fit) {
+                                                                   options_.translation_search_window_m))) {
+      if (fit_m(submap.coarse(), points, *w) < options_.wide_search_max_fit_ratio * fit) {
         estimate = w;
-        fit = wide_fit;
         ++wide_adopted_;
       }
     }

@@ -180,9 +180,8 @@ struct GlobalSlam3d::Impl {
     std::vector<std::size_t> sweeps;  // inserted into it
     std::shared_ptr<MatcherSlot> matcher;  // set when finished
     bool saved_active = false;  // loaded as an active submap: the producer may pass it again
-    // Unfinished when saved, with its searched levels as of saving: searched in localisation (matcher
-    // set), kept only for export in mapping (until the producer passes the submap again).
-    bool active_when_saved = false;
+    // Unfinished when saved, its searched levels as of saving (kActiveStored): exported again as such;
+    // in localisation also the matcher's map. Dropped when the producer passes the submap again.
     std::shared_ptr<const MultiResolutionTsdf3d> saved_active_map;
   };
   // A search's outcome; rejected ones only feed the relocalisation streak.
@@ -260,14 +259,12 @@ struct GlobalSlam3d::Impl {
       record.graph_node = m.graph_node;
       record.sweeps = m.sweeps;
       if (m.map_state == SubmapMapState3d::kActiveStored) {
-        record.active_when_saved = true;
-        auto map = std::make_shared<const MultiResolutionTsdf3d>(tsdf_from_levels_3d(s.levels, m.levels));
+        record.saved_active_map = std::make_shared<const MultiResolutionTsdf3d>(tsdf_from_levels_3d(s.levels, m.levels));
         if (frozen) {  // the map as it was when saved is the best there is of that place
           record.matcher = std::make_shared<MatcherSlot>();
-          record.matcher->map = std::move(map);
+          record.matcher->map = record.saved_active_map;
         } else {
           record.saved_active = true;
-          record.saved_active_map = std::move(map);
         }
       } else if (m.map_state == SubmapMapState3d::kActive) {
         record.saved_active = !frozen;
@@ -373,9 +370,7 @@ struct GlobalSlam3d::Impl {
       m.T_local_submap = in.T_local_submap;
       m.graph_node = in.graph_node;
       m.sweeps = in.sweeps;
-      const std::shared_ptr<const MultiResolutionTsdf3d> active_map =
-          active_maps[index] ? active_maps[index] : (in.active_when_saved && in.matcher ? in.matcher->map : nullptr);
-      if (active_map && (in.submap || in.active_when_saved)) {
+      if (const std::shared_ptr<const MultiResolutionTsdf3d>& active_map = active_maps[index]) {
         if (active_map->level_count() == static_cast<int>(s.levels.size())) {
           m.map_state = SubmapMapState3d::kActiveStored;
           for (int i = 0; i < active_map->level_count(); ++i) m.levels.push_back(export_tsdf_blocks_3d(active_map->level(i)));
@@ -501,7 +496,6 @@ struct GlobalSlam3d::Impl {
         }
         saved.saved_active = false;
         saved.saved_active_map.reset();  // the producer's submap supersedes the saved copy
-        saved.active_when_saved = false;
         saved.submap = submap;
         it->second = s;
         return s;

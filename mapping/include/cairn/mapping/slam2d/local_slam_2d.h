@@ -122,10 +122,9 @@ class LocalSlam2d {
   // Rotation search over +- window_deg, then coarse and fine refinement; nullopt when a refinement
   // fails or the correction exceeds the limits (max_correction_deg grows with the window).
   std::optional<Rigid2d> match_in_window(const Submap2d& submap, const std::vector<Eigen::Vector2d>& points,
-                                         const Rigid2d& seed, double window_deg, double translation_window_m,
-                                         int cells_per_shift) const;
+                                         const Rigid2d& seed, double window_deg, double translation_window_m) const;
   Rigid2d search_rotation(const TsdfGrid2d& grid, const std::vector<Eigen::Vector2d>& points, const Rigid2d& seed,
-                          double window_deg, double translation_window_m, int cells_per_shift) const;
+                          double window_deg, double translation_window_m) const;
 
   LocalSlam2dOptions options_;
   TsdfScanMatcher2d coarse_matcher_;
