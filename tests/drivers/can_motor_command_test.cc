@@ -183,6 +183,37 @@ right: {id: 0x321, offset_bytes: 2, length_bytes: 2, byte_order: big, scale: 0.0
   EXPECT_FALSE(encode_track_command(encoding, {std::nan(""), 0.0}).ok());
 }
 
+// The drive controller's side: what encode writes, decode reads back (within one count), per side;
+// frames of other ids and frames too short for their signal are told apart.
+TEST(TrackCommandEncoder, DecodesTheFramesItEncodes) {
+  CanopenTpdoPreset mechanics;
+  mechanics.counts_per_motor_rev = 4096;
+  mechanics.gear_ratio = 30;
+  mechanics.right_inverted = true;
+  const TrackCommandEncoding encoding = make_canopen_rpdo_command(mechanics, 1);
+  auto frames = encode_track_command(encoding, {0.31, -0.12});
+  ASSERT_TRUE(frames.ok());
+  ASSERT_EQ(frames->count, 2U);
+  const double count_m_s = encoding.left.scale;
+  auto left = decode_track_command_frame(encoding, frames->frames[0]);
+  ASSERT_TRUE(left.ok());
+  ASSERT_TRUE(left->left_m_s.has_value());
+  EXPECT_FALSE(left->right_m_s.has_value());
+  EXPECT_NEAR(*left->left_m_s, 0.31, std::abs(count_m_s));
+  auto right = decode_track_command_frame(encoding, frames->frames[1]);
+  ASSERT_TRUE(right.ok());
+  ASSERT_TRUE(right->right_m_s.has_value());
+  EXPECT_NEAR(*right->right_m_s, -0.12, std::abs(count_m_s)) << "the inversion is undone";
+  CanFrame other = frames->frames[0];
+  other.id = 0x181;
+  auto none = decode_track_command_frame(encoding, other);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->left_m_s || none->right_m_s);
+  CanFrame short_frame = frames->frames[0];
+  short_frame.len = 2;
+  EXPECT_FALSE(decode_track_command_frame(encoding, short_frame).ok());
+}
+
 // In this sandbox the kernel has no AF_CAN: opening an existing (non-CAN) interface must say so.
 TEST(CanSocketAvailability, MissingAfCanIsReportedAsSocketCanNotAvailable) {
   CanSocketOptions o;

@@ -1,9 +1,13 @@
-// libFuzzer target: wire-frame decoding and the track-encoder decoder (CANopen preset and a custom
-// big-endian layout) on arbitrary bytes, split into 16- or 72-byte frames.
+// libFuzzer target: wire-frame decoding, the track-encoder decoder (CANopen preset and a custom
+// big-endian layout) and the drive side's track-command decoder (RPDO preset; a decoded speed must
+// encode back to the same frame id) on arbitrary bytes, split into 16- or 72-byte frames.
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
+#include <cstdlib>
+
+#include "cairn/drivers/can/track_command_encoder.h"
 #include "cairn/drivers/can/track_encoder_decoder.h"
 
 namespace {
@@ -33,6 +37,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return cairn::drivers::make_canopen_tpdo_config(p);
   }();
   static const cairn::drivers::TrackEncoderConfig custom = custom_config();
+  static const cairn::drivers::TrackCommandEncoding rpdo =
+      cairn::drivers::make_canopen_rpdo_command(cairn::drivers::CanopenTpdoPreset{}, 1);
   cairn::drivers::TrackEncoderDecoder a(canopen);
   cairn::drivers::TrackEncoderDecoder b(custom);
   const auto* bytes = reinterpret_cast<const std::byte*>(data);
@@ -46,6 +52,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     t += 1000;
     (void)a.decode(wire, cairn::Time::from_ns(t));
     (void)b.decode(wire, cairn::Time::from_ns(t));
+    if (const auto frame = cairn::drivers::decode_wire_frame(wire)) {
+      const auto command = cairn::drivers::decode_track_command_frame(rpdo, *frame);
+      if (command && command->left_m_s) {
+        const auto again = cairn::drivers::encode_track_command(rpdo, {*command->left_m_s, 0.0});
+        if (!again || again->frames[0].id != frame->id) std::abort();
+      }
+    }
     a.update(cairn::Time::from_ns(t));
     offset += n;
   }

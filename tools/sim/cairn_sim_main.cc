@@ -49,6 +49,12 @@ int run_live(const cairn::sim::Scenario& scenario, cairn::sim::Simulation& sim, 
   fmt::print("cairn-sim: {} live for {:.2f} s (SIGINT/SIGTERM stops)\n", scenario.name, sim.duration_s());
   std::fflush(stdout);
   const double cpu_start = process_cpu_seconds();
+  if (sim.commanded()) {
+    emitter.set_can_frame_handler([&sim](cairn::Time t, const cairn::drivers::CanFrame& f) { sim.on_can_frame(t, f); });
+    fmt::print("cairn-sim: commanded drive: the tracks follow the RPDO1 target velocities written into the tracks "
+               "candump pty; they stop {:.2f} s after the last\n",
+               scenario.robot.command_timeout_s);
+  }
   emitter.start();
   (void)sim.run(
       [&](cairn::Time t, std::uint16_t stream, std::span<const std::byte> bytes) { emitter.emit(t, stream, bytes); },
@@ -64,6 +70,12 @@ int run_live(const cairn::sim::Scenario& scenario, cairn::sim::Simulation& sim, 
              scenario.name, g_stop.load() ? " stopped by signal" : "", wall_s, live.sent, live.dropped, live.not_emitted,
              live.late, live.max_lateness_s * 1e3, live.xsens_commands, wall_s > 0 ? 100.0 * cpu_s / wall_s : 0.0,
              ground_truth.string());
+  if (sim.commanded()) {
+    fmt::print("cairn-sim: commanded drive: {} CAN frames received ({} lines rejected), {} track commands, "
+               "{} frames not a valid command; {:.2f} m driven\n",
+               live.can_frames_received, live.can_lines_rejected, sim.drive_commands(), sim.rejected_drive_frames(),
+               sim.trajectory().distance_m());
+  }
   return 0;
 }
 }  // namespace
@@ -81,6 +93,7 @@ int main(int argc, char** argv) {
   std::optional<std::filesystem::path> profile;
   std::filesystem::path ouster_metadata_out;
   std::string print_ouster_metadata;
+  std::string drive;
   app.add_option("scenario", scenario_file, "Scenario YAML (tools/sim/scenarios/NAME.yaml)")
       ->check(CLI::ExistingFile);
   app.add_option("--seed", seed, "Random seed; the same seed gives bit-identical output")->capture_default_str();
@@ -98,6 +111,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(100.0, 1000.0))
       ->capture_default_str();
   app.add_option("--world-mesh", world_mesh, "Also write the world as an OBJ mesh (for map accuracy)");
+  app.add_option("--drive", drive,
+                 "Override the scenario's robot.drive: scripted (its path) or commanded (cairnd's track commands, "
+                 "--live only)")
+      ->check(CLI::IsMember({"scripted", "commanded"}));
   app.add_option("--profile", profile, "Robot profile overriding the scenario's")->check(CLI::ExistingFile);
   CLI11_PARSE(app, argc, argv);
   if (!print_ouster_metadata.empty()) {
@@ -118,7 +135,14 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const cairn::sim::Scenario scenario = cairn::sim::load_scenario(scenario_file);
+    cairn::sim::Scenario scenario = cairn::sim::load_scenario(scenario_file);
+    if (!drive.empty()) {
+      scenario.robot.drive = drive == "commanded" ? cairn::sim::DriveMode::kCommanded : cairn::sim::DriveMode::kScripted;
+    }
+    if (scenario.robot.drive == cairn::sim::DriveMode::kCommanded && !live) {
+      fmt::print(stderr, "cairn-sim: the commanded drive needs --live (cairnd sends the track commands)\n");
+      return 2;
+    }
     cairn::sim::SimulationOptions options;
     options.seed = seed;
     options.duration_s = duration_s;

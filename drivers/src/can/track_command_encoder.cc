@@ -123,6 +123,20 @@ Result<TrackCommandFrames> encode_track_command(const TrackCommandEncoding& enco
   return out;
 }
 
+Result<DecodedTrackCommand> decode_track_command_frame(const TrackCommandEncoding& encoding, const CanFrame& frame) {
+  DecodedTrackCommand out;
+  const auto read = [&](const CanSignalSpec& spec, std::optional<double>& speed) -> Result<void> {
+    if (!signal_matches(spec, frame)) return {};
+    auto raw = read_signal_raw(spec, std::span<const std::uint8_t>(frame.data.data(), frame.len));
+    if (!raw) return raw.error();
+    speed = static_cast<double>(*raw) * spec.scale;
+    return {};
+  };
+  if (auto ok = read(encoding.left, out.left_m_s); !ok) return ok.error();
+  if (auto ok = read(encoding.right, out.right_m_s); !ok) return ok.error();
+  return out;
+}
+
 TrackCommandEncoding read_track_command_encoding(ConfigMap& map) {
   const std::string preset_name = map.required_choice("preset", {"canopen_rpdo", "custom"});
   if (preset_name == "custom") {

@@ -17,6 +17,7 @@
 #include "cairn/core/logging.h"
 #include "cairn/drivers/can/can_frame.h"
 #include "cairn/drivers/can/candump_log.h"
+#include "cairn/drivers/can/candump_stream_splitter.h"
 #include "cairn/drivers/xsens/xsens_frame_parser.h"
 #include "cairn/drivers/xsens/xsens_output_configuration.h"
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
@@ -46,7 +47,7 @@ struct LiveEmitter::Udp {
 };
 
 // One simulated serial device. For an Xsens, also the MTi's command interpreter (frames cairnd writes).
-struct LiveEmitter::Pty final : drivers::XbusFrameSink {
+struct LiveEmitter::Pty final : drivers::XbusFrameSink, drivers::CandumpStreamSink {
   std::string source;
   fs::path link;
   std::string slave_path;
@@ -59,6 +60,15 @@ struct LiveEmitter::Pty final : drivers::XbusFrameSink {
   bool config_mode = false;
   std::uint64_t commands = 0;
   drivers::XbusFrameParser parser;
+  std::unique_ptr<drivers::CandumpStreamSplitter> incoming;  // candump: lines cairnd writes
+  const CanFrameHandler* frame_handler = nullptr;
+  Time received_sim_time;
+  std::uint64_t frames_received = 0;
+
+  void on_frame(const drivers::CandumpStreamFrame& frame) override {
+    ++frames_received;
+    if (frame_handler && *frame_handler) (*frame_handler)(received_sim_time, frame.frame);
+  }
 
   ~Pty() override {
     std::error_code ec;
@@ -182,6 +192,8 @@ LiveEmitter::LiveEmitter(const daemon::RobotProfile& profile, const daemon::RawS
           auto p = open_pty(source.name, source.can.candump_stream_path, "can.candump_stream");
           p->candump = true;
           p->line.reserve(256);
+          p->incoming = std::make_unique<drivers::CandumpStreamSplitter>(drivers::CandumpStreamSplitterOptions{});
+          p->frame_handler = &can_frame_handler_;
           pty_[s.id] = std::move(p);
           break;
         }
@@ -217,13 +229,23 @@ void LiveEmitter::serve_pty_input() {
     for (;;) {
       const ssize_t got = ::read(p->master, buffer, sizeof(buffer));
       if (got <= 0) break;
-      // Only an Xsens is spoken to; bytes written to another device's pty are discarded.
-      if (p->xsens) p->parser.feed(std::span<const std::byte>(buffer, static_cast<std::size_t>(got)), *p);
+      const std::span<const std::byte> bytes(buffer, static_cast<std::size_t>(got));
+      // An Xsens and a CAN bus are spoken to; bytes written to another device's pty are discarded.
+      if (p->xsens) p->parser.feed(bytes, *p);
+      if (p->incoming) {
+        p->received_sim_time = sim_start_ + (monotonic_now() - host_start_);
+        p->incoming->feed(bytes, *p);
+      }
     }
   }
   stats_.xsens_commands = 0;
+  stats_.can_frames_received = 0;
+  stats_.can_lines_rejected = 0;
   for (const auto& p : pty_) {
-    if (p) stats_.xsens_commands += p->commands;
+    if (!p) continue;
+    stats_.xsens_commands += p->commands;
+    stats_.can_frames_received += p->frames_received;
+    if (p->incoming) stats_.can_lines_rejected += p->incoming->stats().rejected_lines();
   }
 }
 

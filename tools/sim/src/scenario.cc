@@ -164,6 +164,12 @@ RobotOptions read_robot(ConfigMap m) {
   r.turn_rate_deg_s = m.optional<double>("turn_rate_deg_s", r.turn_rate_deg_s, {1.0, 360.0});
   r.smoothing_s = m.optional<double>("smoothing_s", r.smoothing_s, {0.0, 2.0});
   r.loop_path = m.optional<bool>("loop_path", false);
+  r.drive = m.optional_enum<DriveMode>("drive", DriveMode::kScripted,
+                                       {{"scripted", DriveMode::kScripted}, {"commanded", DriveMode::kCommanded}});
+  r.command_timeout_s = m.optional<double>("command_timeout_s", r.command_timeout_s, {0.01, 10.0});
+  r.max_track_acceleration_m_s2 =
+      m.optional<double>("max_track_acceleration_m_s2", r.max_track_acceleration_m_s2, {0.01, 50.0});
+  r.max_track_speed_m_s = m.optional<double>("max_track_speed_m_s", r.max_track_speed_m_s, {0.01, 10.0});
   for (ConfigMap s : m.optional_map_list("path")) {
     PathStep step;
     if (s.has("wait_s")) {

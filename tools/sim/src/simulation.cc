@@ -24,6 +24,7 @@ Simulation::Simulation(const Scenario& scenario, const SimulationOptions& option
   if (!(duration_s_ > 0.0)) throw std::invalid_argument("simulation duration must be positive");
   const World& world = *scenario.world;
   trajectory_ = std::make_unique<Trajectory>(world, scenario.robot, duration_s_, options.seed);
+  drive_encoding_ = drivers::make_canopen_rpdo_command(TrackEncoderSimulator::preset_for(scenario.tracks), 1);
   if (scenario.vlp16.enabled) {
     const auto& src = source(scenario.vlp16.source, daemon::DeviceKind::kVelodyneVlp16);
     Vlp16Streams s;
@@ -144,9 +145,22 @@ RunStats Simulation::run(const EmitFn& emit, const std::atomic<bool>* stop) {
       }
     }
     if (!next) break;
+    if (commanded()) trajectory_->extend_to((best - start_).to_seconds() + kLookaheadS);
     next->emit_next(counted);
   }
   return stats;
+}
+
+void Simulation::on_can_frame(Time sim_time, const drivers::CanFrame& frame) {
+  if (!commanded()) return;
+  const auto command = drivers::decode_track_command_frame(drive_encoding_, frame);
+  if (!command) {
+    ++rejected_drive_frames_;
+    return;
+  }
+  const double t_s = (sim_time - start_).to_seconds();
+  if (command->left_m_s) trajectory_->push_command({t_s, true, *command->left_m_s});
+  if (command->right_m_s) trajectory_->push_command({t_s, false, *command->right_m_s});
 }
 
 RunStats Simulation::record(const std::filesystem::path& path) {

@@ -3,6 +3,7 @@
 // start-up) and rejects an unsupported rate, stop ends the wait, the symlinks are managed safely, and
 // CAN frames of a can.candump_stream source go out as `candump -L` lines on a pty.
 
+#include <fcntl.h>
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
@@ -237,6 +238,37 @@ TEST(LiveEmitter, CandumpStreamSourceGetsEachCanFrameAsOneWallClockStampedLine) 
   EXPECT_EQ(parsed->record.frame, tpdo);
   EXPECT_NEAR((parsed->record.timestamp - wall_before).to_seconds(), 0.0, 1.0) << "not the wall clock: " << first;
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2) << text;
+}
+
+// The other direction: `candump -L` lines cairnd writes into the tracks pty (its drive commands)
+// reach the CAN frame handler while the emitter waits, stamped with their simulated arrival time; a
+// line that is no frame is counted, not handed on.
+TEST(LiveEmitter, LinesWrittenIntoTheTracksPtyReachTheFrameHandler) {
+  Fixture f("candump-in", true);
+  std::atomic<bool> stop{false};
+  LiveEmitter emitter(f.profile, *f.streams, kSimStart, stop);
+  std::vector<std::pair<Time, drivers::CanFrame>> got;
+  emitter.set_can_frame_handler([&](Time t, const drivers::CanFrame& frame) { got.emplace_back(t, frame); });
+  const int writer = ::open((f.dir / "dev/tracks").c_str(), O_WRONLY | O_NOCTTY);
+  ASSERT_GE(writer, 0);
+  emitter.start();
+  const std::string lines = "(1766612345.000000) can0 201#E8030000\nnot a frame\n(1766612345.000100) can0 202#18FCFFFF\n";
+  ASSERT_EQ(::write(writer, lines.data(), lines.size()), static_cast<ssize_t>(lines.size()));
+  std::array<std::byte, 16> wire{};
+  drivers::CanFrame sync;
+  sync.id = 0x080;
+  ASSERT_TRUE(drivers::encode_wire_frame(sync, wire).ok());
+  ASSERT_TRUE(emitter.emit(kSimStart + Duration::milliseconds(100), f.stream("/tracks/data"), wire));
+  ::close(writer);
+  ASSERT_EQ(got.size(), 2U);
+  EXPECT_EQ(got[0].second.id, 0x201U);
+  EXPECT_EQ(got[0].second.len, 4);
+  EXPECT_EQ(got[0].second.data[0], 0xE8);
+  EXPECT_EQ(got[1].second.id, 0x202U);
+  EXPECT_GE(got[0].first, kSimStart);
+  EXPECT_LE(got[1].first, kSimStart + Duration::milliseconds(150)) << "stamped in simulated time";
+  EXPECT_EQ(emitter.stats().can_frames_received, 2U);
+  EXPECT_EQ(emitter.stats().can_lines_rejected, 1U);
 }
 
 }  // namespace

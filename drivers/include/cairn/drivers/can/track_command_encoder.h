@@ -13,11 +13,13 @@
 //   left:  {id: 0x201, offset_bytes: 0, length_bytes: 2, byte_order: little, signed: true, scale: 0.001}
 //   right: {id: 0x201, offset_bytes: 2, length_bytes: 2, byte_order: little, signed: true, scale: 0.001}
 //
-// encode is pure and allocation-free.
+// encode and decode are pure and allocation-free. decode_track_command_frame is the drive
+// controller's side (the simulator's track drives read cairnd's commands with it).
 
 #include <array>
 #include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <span>
 
 #include "cairn/core/config_reader.h"
@@ -51,5 +53,13 @@ void validate(const TrackCommandEncoding& encoding);
 Result<TrackCommandFrames> encode_track_command(const TrackCommandEncoding& encoding, TrackSpeeds speeds);
 
 TrackCommandEncoding read_track_command_encoding(ConfigMap& map);
+
+// The speeds one received frame commands: a side is set when the frame carries its signal. An error
+// when a matching frame is too short for its signal; a frame of another id gives neither side.
+struct DecodedTrackCommand {
+  std::optional<double> left_m_s;
+  std::optional<double> right_m_s;
+};
+Result<DecodedTrackCommand> decode_track_command_frame(const TrackCommandEncoding& encoding, const CanFrame& frame);
 
 }  // namespace cairn::drivers

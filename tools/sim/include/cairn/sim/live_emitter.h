@@ -14,6 +14,8 @@
 //     candump_stream path, carrying one `candump -L` line per frame ("(1700000000.123456) can0
 //     181#...", wall-clock stamp at sending) — what `candump -L can0` on the robot would print. A line
 //     is never split by a full pty (its tail goes first; new frames are dropped meanwhile, counted).
+//     Lines written into a candump pty (cairnd's track-drive commands, `candump -L` format) are parsed
+//     and handed to the CAN frame handler (set_can_frame_handler) with their simulated receive time.
 //   * CAN sources with can.interface: not emitted (no SocketCAN transport without a vcan interface);
 //     one log line names them.
 // Host time of simulated time t: host_start + (t − sim_start), host_start = monotonic time when the
@@ -27,12 +29,14 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "cairn/core/time.h"
+#include "cairn/drivers/can/can_frame.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/raw_stream_table.h"
 
@@ -45,7 +49,12 @@ struct LiveStats {
   std::uint64_t late = 0;                 // sent more than 1 ms after their due time
   double max_lateness_s = 0.0;
   std::uint64_t xsens_commands = 0;       // configuration commands answered
+  std::uint64_t can_frames_received = 0;  // frames cairnd wrote into a candump pty
+  std::uint64_t can_lines_rejected = 0;   // lines there that were not a frame
 };
+
+// A CAN frame cairnd wrote, with the simulated time it arrived.
+using CanFrameHandler = std::function<void(Time sim_time, const drivers::CanFrame& frame)>;
 
 class LiveEmitter {
  public:
@@ -55,6 +64,9 @@ class LiveEmitter {
   ~LiveEmitter();
   LiveEmitter(const LiveEmitter&) = delete;
   LiveEmitter& operator=(const LiveEmitter&) = delete;
+
+  // Frames cairnd writes into a candump pty go here (none before; they are parsed and dropped).
+  void set_can_frame_handler(CanFrameHandler handler) { can_frame_handler_ = std::move(handler); }
 
   // Fixes host_start = now. Call right before the first emit().
   void start();
@@ -84,6 +96,7 @@ class LiveEmitter {
   std::vector<std::unique_ptr<Pty>> pty_;  // indexed by stream id (null: neither serial nor candump)
   std::vector<bool> not_live_;             // SocketCAN and other streams without a live transport
   LiveStats stats_;
+  CanFrameHandler can_frame_handler_;
 };
 
 }  // namespace cairn::sim

@@ -30,7 +30,18 @@ struct SlipRegion {
   double jitter = 0.0;  // standard deviation of a slowly varying extra slip
 };
 
+enum class DriveMode : std::uint8_t {
+  kScripted,   // the path controller drives `path`
+  kCommanded,  // the track drives follow CANopen RPDO target velocities (cairn-sim --live)
+};
+
 struct RobotOptions {
+  DriveMode drive = DriveMode::kScripted;
+  // Commanded drive: the drives stop when no command came for this long (their watchdog), slew at
+  // this acceleration and never exceed this speed.
+  double command_timeout_s = 0.5;
+  double max_track_acceleration_m_s2 = 2.0;
+  double max_track_speed_m_s = 1.5;
   double track_width_m = 0.5;     // distance between the track centre lines
   double track_length_m = 0.8;    // ground contact length of a track
   double base_height_m = 0.1;     // base_link above the track contact line

@@ -4,7 +4,9 @@
 // merges the devices' messages in receive-time order (ties: device order) and hands each to the
 // callback; record() writes them with RawRecordingWriter, i.e. the same MCAP layout cairnd records;
 // cairn-sim --live hands them to a LiveEmitter (live_emitter.h) instead.
-// A run is a pure function of (scenario, profile, seed, duration): same inputs → identical bytes.
+// A run is a pure function of (scenario, profile, seed, duration) — and, with the commanded drive, of
+// the commands and their times: same inputs → identical bytes. With the commanded drive the
+// trajectory is stepped on demand, kLookaheadS ahead of the next message.
 // Construction throws (config/start-up path) when a sensor's source is missing from the profile or
 // has the wrong device kind.
 
@@ -18,6 +20,7 @@
 
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/raw_stream_table.h"
+#include "cairn/drivers/can/track_command_encoder.h"
 #include "cairn/sim/device_simulator.h"
 #include "cairn/sim/scenario.h"
 #include "cairn/sim/trajectory.h"
@@ -38,6 +41,10 @@ struct RunStats {
 
 class Simulation {
  public:
+  // Commanded drive: how far past the next message the motion is computed (the devices look up to
+  // 5 ms ahead for their finite differences); also the latency of a command.
+  static constexpr double kLookaheadS = 0.01;
+
   Simulation(const Scenario& scenario, const SimulationOptions& options);
   ~Simulation();
 
@@ -55,6 +62,14 @@ class Simulation {
   // Runs every device to the end (once per Simulation object), or until *stop becomes true (checked
   // before each message; live mode).
   RunStats run(const EmitFn& emit, const std::atomic<bool>* stop = nullptr);
+  // Commanded drive (robot.drive: commanded): a CAN frame cairnd sent at simulated time `sim_time`;
+  // the track drives' RPDO1 target velocities (0x60FF at byte 0, the tracks' node ids and mechanics)
+  // become track commands, anything else is ignored. Call between messages (single-threaded).
+  void on_can_frame(Time sim_time, const drivers::CanFrame& frame);
+  bool commanded() const { return scenario_.robot.drive == DriveMode::kCommanded; }
+  std::uint64_t drive_commands() const { return trajectory_->commands_received(); }
+  std::uint64_t rejected_drive_frames() const { return rejected_drive_frames_; }
+
   // run() into a raw recording at `path`.
   RunStats record(const std::filesystem::path& path);
 
@@ -71,6 +86,8 @@ class Simulation {
   double duration_s_ = 0.0;
   std::filesystem::path ouster_metadata_path_;
   bool ran_ = false;
+  drivers::TrackCommandEncoding drive_encoding_;
+  std::uint64_t rejected_drive_frames_ = 0;
 };
 
 }  // namespace cairn::sim
