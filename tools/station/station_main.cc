@@ -34,6 +34,7 @@
 #include "cairn/idl/dds/topic.h"
 #include "cairn/idl/dds/writer.h"
 #include "cairn_msgs/msg/Command.h"
+#include "geometry_msgs/msg/Twist.h"
 #include "cairn/daemon/occupancy_image.h"
 #include "cairn/mapping/point_cloud_ply.h"
 #include "station_messages.h"
@@ -330,6 +331,55 @@ int run_save_map(const CommonOptions& o, const std::filesystem::path& dir) {
   return rc;
 }
 
+// Teleop: rt/cmd_vel (geometry_msgs/Twist) at `rate_hz` for `duration_s`, then zero a few times. The
+// robot's drive stops by itself after its dead-man timeout if the stream ends without the zeros.
+struct DriveArgs {
+  double linear_m_s = 0.0;
+  double angular_rad_s = 0.0;
+  double duration_s = 1.0;
+  double rate_hz = 10.0;
+};
+
+int run_drive(const CommonOptions& o, const DriveArgs& a) {
+  dds::Participant p(participant_options(o));
+  dds::Topic topic(p, "rt/cmd_vel", geometry_msgs_msg_dds__Twist__desc);
+  dds::Writer writer(topic, dds::default_profile());
+  const Time deadline = monotonic_now() + Duration::seconds(o.timeout_s);
+  while (writer.matched_readers() == 0) {
+    if (monotonic_now() >= deadline) {
+      std::cerr << "cairn-station: no robot subscribes rt/cmd_vel within " << o.timeout_s
+                << " s (a profile with drive: and dds.velocity_commands)\n";
+      return 3;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const auto write = [&](double linear, double angular) {
+    geometry_msgs_msg_dds__Twist_ t{};
+    t.linear.x = linear;
+    t.angular.z = angular;
+    return writer.write(t).ok();
+  };
+  const Duration period = Duration::seconds(1.0 / a.rate_hz);
+  const Time start = monotonic_now();
+  const Time end = start + Duration::seconds(a.duration_s);
+  std::uint64_t sent = 0;
+  for (Time next = start; next < end; next += period) {
+    std::this_thread::sleep_for(std::chrono::nanoseconds((next - monotonic_now()).ns()));
+    if (!write(a.linear_m_s, a.angular_rad_s)) {
+      std::cerr << "cairn-station: write on rt/cmd_vel failed\n";
+      return 1;
+    }
+    ++sent;
+  }
+  for (int i = 0; i < 3; ++i) {
+    (void)write(0.0, 0.0);
+    std::this_thread::sleep_for(std::chrono::nanoseconds(period.ns()));
+  }
+  fmt::print("cairn-station: {} setpoints ({:.3f} m/s, {:.3f} rad/s) over {:.2f} s on /cmd_vel, then zero\n", sent,
+             a.linear_m_s, a.angular_rad_s, a.duration_s);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -368,6 +418,12 @@ int main(int argc, char** argv) {
   command->add_option("--coverage-resolution-m", ca.coverage_resolution_m, "coverage: surface sampling");
   command->add_option("--coverage-max-range-m", ca.coverage_max_range_m, "coverage: max viewing range");
   command->add_option("--sender", ca.sender, "name logged by the robot")->capture_default_str();
+  DriveArgs da;
+  auto* drive = app.add_subcommand("drive", "Teleop: publish a velocity setpoint on /cmd_vel for a while, then zero");
+  drive->add_option("--linear", da.linear_m_s, "forward speed, m/s")->capture_default_str();
+  drive->add_option("--angular", da.angular_rad_s, "yaw rate, rad/s (counter-clockwise positive)")->capture_default_str();
+  drive->add_option("--duration-s", da.duration_s, "how long")->check(CLI::Range(0.0, 3600.0))->capture_default_str();
+  drive->add_option("--rate-hz", da.rate_hz, "setpoints per second")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   std::filesystem::path map_dir;
   auto* save_map = app.add_subcommand("save-map", "Write the latest /map/points to DIR/map.ply");
   save_map->add_option("dir", map_dir, "Output folder")->required();
@@ -379,6 +435,7 @@ int main(int argc, char** argv) {
     if (*status) return run_status(o, once);
     if (*command) return run_command(o, ca);
     if (*save_map) return run_save_map(o, map_dir);
+    if (*drive) return run_drive(o, da);
   } catch (const std::exception& e) {
     std::cerr << "cairn-station: " << e.what() << "\n";
     return 1;

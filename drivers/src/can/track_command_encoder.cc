@@ -67,19 +67,26 @@ CanSignalSpec read_command_signal(ConfigMap map) {
 }  // namespace
 
 TrackCommandEncoding make_canopen_rpdo_command(const CanopenTpdoPreset& mechanics, unsigned rpdo_number) {
+  // 0x60FF:00 mapped first (0x60FF0020), in the velocity units of 0x606C, inversion sign included.
+  return canopen_rpdo_command_for(make_canopen_tpdo_config(mechanics), rpdo_number);  // validates the mechanics
+}
+
+TrackCommandEncoding canopen_rpdo_command_for(const TrackEncoderConfig& encoders, unsigned rpdo_number) {
   if (rpdo_number < 1 || rpdo_number > 4) throw std::invalid_argument("rpdo must be 1..4");
-  const TrackEncoderConfig checked = make_canopen_tpdo_config(mechanics);  // validates ids and mechanics
+  if (!encoders.canopen) {
+    throw std::invalid_argument("the track encoders are not the canopen_tpdo preset: no node ids for RPDO commands");
+  }
   const auto side = [&](std::uint8_t node, const CanSignalSpec& feedback) {
     CanSignalSpec spec;
     spec.can_id = canopen_rpdo_cob_id(rpdo_number, node);
-    spec.offset_bytes = 0;  // 0x60FF:00 mapped first (0x60FF0020)
+    spec.offset_bytes = 0;
     spec.length_bytes = 4;
     spec.is_signed = true;
-    spec.scale = feedback.scale;  // same velocity units as 0x606C, including the inversion sign
+    spec.scale = feedback.scale;
     return spec;
   };
-  return TrackCommandEncoding{side(mechanics.left_node_id, checked.left.velocity),
-                              side(mechanics.right_node_id, checked.right.velocity)};
+  return TrackCommandEncoding{side(encoders.canopen->left_node_id, encoders.left.velocity),
+                              side(encoders.canopen->right_node_id, encoders.right.velocity)};
 }
 
 void validate(const TrackCommandEncoding& encoding) {

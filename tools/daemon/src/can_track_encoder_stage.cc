@@ -26,11 +26,6 @@ const char* to_string(CanErrorReason reason) {
 namespace {
 constexpr std::size_t kMaxNodes = 8;
 
-drivers::TrackEncoderConfig config_of(const SourceOptions& source) {
-  if (source.track_encoders) return *source.track_encoders;
-  return drivers::make_canopen_tpdo_config(drivers::CanopenTpdoPreset{});
-}
-
 struct NodeCounters {
   std::atomic<std::uint32_t> node_id{0};
   std::atomic<std::uint8_t> state{0};
@@ -49,7 +44,7 @@ struct CanTrackEncoderStage::Impl {
         back_pressure(bp),
         stop(st),
         live(is_live),
-        config_of_source(config_of(source)),
+        config_of_source(track_encoder_config_of(source)),
         encoder(enc),
         angle_feed(feed) {
     // Live: supervise from now. Replay: from the first recorded frame, in recorded time (process()).

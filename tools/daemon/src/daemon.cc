@@ -42,6 +42,7 @@
 #include "cairn/daemon/replay_source.h"
 #include "cairn/daemon/sd_notify.h"
 #include "cairn/daemon/ti_mmwave_radar_stage.h"
+#include "cairn/daemon/track_drive.h"
 #include "cairn/daemon/velodyne_stage.h"
 #include "cairn/daemon/xsens_stage.h"
 
@@ -167,6 +168,8 @@ std::filesystem::path resolve_record_path(const DaemonOptions& o) {
 // Everything one run owns, in construction order (destroyed in reverse).
 struct Pipeline {
   RobotProfile profile;
+  std::unique_ptr<TrackDrive> drive;  // drive.*, live only; before dds: the outlet points at it
+  std::atomic<bool> stop_drive{false};
   std::unique_ptr<DdsOutlet> dds;  // profile.dds.enabled; declared early: stages point at it
   std::unique_ptr<RawStreamTable> streams;
   std::vector<std::unique_ptr<PacketPool>> pools;        // per source
@@ -523,6 +526,24 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
     }
   }
   if (p.live_sources.empty()) throw std::runtime_error("no source could be opened; nothing to do");
+  if (p.profile.drive.enabled) {
+    const SourceOptions& tracks = *p.profile.find_source(p.profile.drive.source);
+    try {
+      p.drive = std::make_unique<TrackDrive>(p.profile.drive, open_can_frame_sender(tracks));
+    } catch (const std::exception& e) {
+      // Mapping goes on without a motor command path; the drives' own watchdogs keep them stopped.
+      logger("daemon")->error("{}; cairnd sends no motor commands", e.what());
+      p.unavailable_sources.push_back("drive");
+    }
+    if (p.drive) {
+      if (p.dds) p.dds->set_track_drive(p.drive.get());
+      logger("daemon")->info("drive: track commands every {:.0f} ms on {}; setpoints from {}", p.profile.drive.period_s * 1e3,
+                             p.drive->bus(),
+                             p.dds && p.profile.dds.velocity_commands ? "rt/cmd_vel (manual mode)"
+                                                                       : "nowhere (dds or dds.velocity_commands off): "
+                                                                         "zero only");
+    }
+  }
 }
 
 std::vector<StageMetrics*> all_threads(Pipeline& p) {
@@ -533,6 +554,7 @@ std::vector<StageMetrics*> all_threads(Pipeline& p) {
   if (p.mapping) t.push_back(&p.mapping->metrics());
   if (p.measurements) t.push_back(&p.measurements->metrics());
   if (p.recorder) t.push_back(&p.recorder->metrics());
+  if (p.drive) t.push_back(&p.drive->metrics());
   if (p.dds) {
     t.push_back(&p.dds->metrics());
     t.push_back(&p.dds->clouds_metrics());
@@ -711,7 +733,16 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                 {"commands_received", d.commands_received}, {"acks_published", d.acks_published},
                 {"write_errors", d.write_errors}, {"camera_frames_published", d.camera_frames_published},
                 {"polling_windows", d.polling_windows}, {"polled_handovers", d.polled_handovers},
-                {"odometry_dropped", d.odometry_dropped}};
+                {"odometry_dropped", d.odometry_dropped}, {"velocity_commands", d.velocity_commands},
+                {"velocity_commands_ignored", d.velocity_commands_ignored}};
+  }
+  if (p.drive) {
+    const TrackDriveStats d = p.drive->stats();
+    j["drive"] = {{"bus", p.drive->bus()},           {"cycles", d.cycles},
+                  {"setpoints", d.setpoints},        {"frames_sent", d.frames_sent},
+                  {"send_errors", d.send_errors},    {"deadman_cycles", d.deadman_cycles},
+                  {"held_cycles", d.held_cycles},    {"saturated_cycles", d.saturated_cycles},
+                  {"last_left_m_s", d.last_left_m_s}, {"last_right_m_s", d.last_right_m_s}};
   }
   if (!p.unavailable_sources.empty()) j["unavailable_sources"] = p.unavailable_sources;
   return j;
@@ -839,6 +870,7 @@ int run_daemon(const DaemonOptions& options) {
   if (p.measurements) p.measurements->start(stall);
   for (auto& d : p.decoders) d->start(stall);
   for (auto& s : p.live_sources) s->start(p.stop_sources);
+  if (p.drive) p.drive->start(p.stop_drive);
   if (p.replay) p.replay->start(p.stop_sources);
 
   std::vector<const SourceCounters*> counters;
@@ -907,6 +939,9 @@ int run_daemon(const DaemonOptions& options) {
   const Time stopping = monotonic_now();
   (void)notifier.stopping();
   if (stop_signal != 0) log->info("{} received: draining and stopping", stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+  // The drives first: their last command is zero, while the bus is still open.
+  p.stop_drive.store(true);
+  if (p.drive) p.drive->join();
   p.stop_sources.store(true);
   for (auto& s : p.live_sources) s->join();
   if (p.replay) p.replay->join();

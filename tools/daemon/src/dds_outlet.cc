@@ -25,6 +25,7 @@
 #include "cairn/core/wake_signal.h"
 #include "cairn/daemon/point_cloud2_layout.h"
 #include "cairn/daemon/shared_memory_supervisor.h"
+#include "cairn/daemon/track_drive.h"
 #include "cairn/idl/dds/participant.h"
 #include "cairn/idl/dds/qos.h"
 #include "cairn/idl/dds/reader.h"
@@ -34,6 +35,7 @@
 #include "cairn_msgs/msg/Command.h"
 #include "cairn_msgs/msg/CommandAck.h"
 #include "cairn_msgs/msg/Status.h"
+#include "geometry_msgs/msg/Twist.h"
 #include "cairn/mapping/occupancy_slice.h"
 #include "nav_msgs/msg/OccupancyGrid.h"
 #include "nav_msgs/msg/Odometry.h"
@@ -182,6 +184,12 @@ struct DdsOutlet::Impl {
   std::optional<dds::Writer> grid_writer;  // rt/map, with the map cloud
   mapping::OccupancySliceOptions slice_options;
   std::optional<dds::Reader> command_reader;
+  // rt/cmd_vel (teleop) with a drive (set_track_drive).
+  TrackDrive* drive = nullptr;
+  std::optional<dds::Topic> cmd_vel_topic;
+  std::optional<dds::Reader> cmd_vel_reader;
+  void handle_velocity_command(const geometry_msgs_msg_dds__Twist_& twist);
+  void update_drive_hold();
 
   LatestValueMailbox<PackedCloud> sweep_box;
   LatestValueMailbox<PackedCloud> map_box;
@@ -255,7 +263,7 @@ struct DdsOutlet::Impl {
       odometry_published{0}, tf_published{0}, lidar_odometry_published{0}, paths_published{0}, grids_published{0},
       imu_published{0},
       commands_received{0}, acks_published{0}, write_errors{0}, camera_frames_published{0}, polling_windows{0},
-      polled_handovers{0}, odometry_dropped{0};
+      polled_handovers{0}, odometry_dropped{0}, velocity_commands{0}, velocity_commands_ignored{0};
   RateLimitedLog write_error_log{Duration::seconds(5.0)};
 };
 
@@ -525,10 +533,26 @@ void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
   logger("dds")->info("command {} kind {} from '{}': {}{}", c.command_id, c.kind, sender,
                       result == cairn_msgs_msg_dds__CommandAck_Constants_ACCEPTED_ ? "accepted" : "refused",
                       reason.empty() ? "" : " (" + reason + ")");
+  update_drive_hold();
   AnsweredCommand a{sender, c.command_id, c.kind, result, std::move(reason), mode, paused};
   publish_ack(a, false);
   answered.push_back(std::move(a));
   if (answered.size() > kAnsweredCommandsKept) answered.pop_front();
+}
+
+// Teleop drives only in manual mode and not paused; otherwise the setpoint is dropped (counted) and the
+// drive holds the tracks at zero (update_drive_hold).
+void DdsOutlet::Impl::handle_velocity_command(const geometry_msgs_msg_dds__Twist_& twist) {
+  if (drive == nullptr || paused || mode != "manual") {
+    velocity_commands_ignored.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  velocity_commands.fetch_add(1, std::memory_order_relaxed);
+  drive->set_setpoint({twist.linear.x, twist.angular.z}, monotonic_now());
+}
+
+void DdsOutlet::Impl::update_drive_hold() {
+  if (drive != nullptr) drive->hold(paused || mode != "manual");
 }
 
 void DdsOutlet::Impl::publish_ack(const AnsweredCommand& a, bool repeat) {
@@ -772,6 +796,11 @@ bool DdsOutlet::Impl::publish_pending(Time now) {
       did = true;
     }
   }
+  if (cmd_vel_reader) {
+    did = cmd_vel_reader->take_each<geometry_msgs_msg_dds__Twist_>(
+              [this](const geometry_msgs_msg_dds__Twist_& t) { handle_velocity_command(t); }) > 0 ||
+          did;
+  }
   if (command_reader) {
     did = command_reader->take_each<cairn_msgs_msg_dds__Command_>(
               [this](const cairn_msgs_msg_dds__Command_& c) { handle_command(c); }) > 0 ||
@@ -882,6 +911,18 @@ DdsOutlet::DdsOutlet(const RobotProfile& profile, std::filesystem::path log_path
 }
 
 DdsOutlet::~DdsOutlet() { stop(); }
+
+void DdsOutlet::set_track_drive(TrackDrive* drive) {
+  Impl& m = *impl_;
+  m.drive = drive;
+  if (drive != nullptr && m.options.velocity_commands && !m.cmd_vel_reader) {
+    m.cmd_vel_topic.emplace(m.participant, "rt/cmd_vel", geometry_msgs_msg_dds__Twist__desc);
+    // Teleop publishers (teleop_twist_keyboard, RViz tools) are reliable/volatile by default; a best-effort
+    // one matches too. Only the newest setpoint matters.
+    m.cmd_vel_reader.emplace(*m.cmd_vel_topic, dds::default_profile());
+  }
+  m.update_drive_hold();
+}
 
 void DdsOutlet::start() {
   const ScopedTerminationSignalsBlocked blocked;
@@ -1022,6 +1063,8 @@ DdsOutletStats DdsOutlet::stats() const {
   s.polling_windows = m.polling_windows.load();
   s.polled_handovers = m.polled_handovers.load();
   s.odometry_dropped = m.odometry_dropped.load();
+  s.velocity_commands = m.velocity_commands.load();
+  s.velocity_commands_ignored = m.velocity_commands_ignored.load();
   return s;
 }
 

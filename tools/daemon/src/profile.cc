@@ -681,6 +681,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     d.status_period_s = map->optional<double>("status_period_s", d.status_period_s, {0.0, 3600.0});
     d.tf_static = map->optional<bool>("tf_static", d.tf_static);
     d.commands = map->optional<bool>("commands", d.commands);
+    d.velocity_commands = map->optional<bool>("velocity_commands", d.velocity_commands);
     d.cameras = map->optional<bool>("cameras", d.cameras);
     d.camera_max_rate_hz = map->optional<double>("camera_max_rate_hz", d.camera_max_rate_hz, {0.0, 1000.0});
     d.occupancy_grid = map->optional<bool>("occupancy_grid", d.occupancy_grid);
@@ -692,6 +693,41 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     d.roudi_start_timeout_s =
         map->optional<double>("roudi_start_timeout_s", d.roudi_start_timeout_s, {0.1, 120.0});
     d.handover_spin_us = map->optional<double>("handover_spin_us", d.handover_spin_us, {0.0, 2000.0});
+  }
+
+  if (std::optional<ConfigMap> map = root.optional_map("drive")) {
+    DriveOptions& d = profile.drive;
+    d.enabled = map->optional<bool>("enabled", true);
+    d.source = map->required<std::string>("source");
+    const SourceOptions* tracks = profile.find_source(d.source);
+    if (tracks == nullptr || tracks->device != DeviceKind::kCanopenTrackEncoders) {
+      map->fail_at("source", "drive source " + quote(d.source) + " is not a canopen_track_encoders source of this profile",
+                   "the name of the source whose CAN bus carries the track drives");
+    }
+    if (std::optional<ConfigMap> command = map->optional_map("command")) {
+      d.command = drivers::read_track_command_encoding(*command);
+    } else {
+      const auto rpdo = map->optional<std::uint32_t>("rpdo", 1, {1, 4});
+      try {
+        d.command = drivers::canopen_rpdo_command_for(track_encoder_config_of(*tracks), rpdo);
+      } catch (const std::invalid_argument& e) {
+        map->fail_at("source", std::string("no default drive command: ") + e.what(),
+                     "drive.command: {preset: custom, left: {...}, right: {...}}");
+      }
+    }
+    drivers::MotorCommandOptions& l = d.limits;
+    l.kinematics.track_width_m = map->required<double>("track_width_m", {0.05, 10.0});
+    l.kinematics.slip_factor = map->optional<double>("slip_factor", l.kinematics.slip_factor, {1.0, 10.0});
+    l.max_track_speed_m_s = map->optional<double>("max_track_speed_m_s", l.max_track_speed_m_s, {0.01, 10.0});
+    l.max_track_acceleration_m_s2 =
+        map->optional<double>("max_track_acceleration_m_s2", l.max_track_acceleration_m_s2, {0.01, 100.0});
+    l.deadman_timeout = Duration::seconds(
+        map->optional<double>("deadman_timeout_s", l.deadman_timeout.to_seconds(), {0.02, 5.0}));
+    d.period_s = map->optional<double>("period_s", d.period_s, {0.002, 0.5});
+    if (d.period_s * 2.0 > l.deadman_timeout.to_seconds()) {
+      map->fail_at("period_s", "the control period must be at most half the dead-man timeout",
+                   "period_s <= deadman_timeout_s / 2");
+    }
   }
 
   root.finish();
@@ -715,6 +751,11 @@ std::optional<OdometrySources> odometry_sources(const RobotProfile& profile) {
   }
   if (o.lidar == nullptr || o.imu == nullptr || o.tracks == nullptr) return std::nullopt;
   return o;
+}
+
+drivers::TrackEncoderConfig track_encoder_config_of(const SourceOptions& source) {
+  if (source.track_encoders) return *source.track_encoders;
+  return drivers::make_canopen_tpdo_config(drivers::CanopenTpdoPreset{});
 }
 
 const char* to_string(DeviceKind kind) {

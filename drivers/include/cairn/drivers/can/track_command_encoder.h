@@ -45,6 +45,11 @@ struct TrackCommandFrames {
 // RPDO preset: reuses the node ids / mechanics / inversion of a CanopenTpdoPreset; pdo_number 1..4.
 TrackCommandEncoding make_canopen_rpdo_command(const CanopenTpdoPreset& mechanics, unsigned rpdo_number);
 
+// RPDO n of the motor controllers a TPDO-preset encoder config reads (its node ids; the scale and sign
+// of its velocity signals, so commands and feedback share units). Throws std::invalid_argument for a
+// config without CANopen supervision (a custom layout has no node ids: give the encoding).
+TrackCommandEncoding canopen_rpdo_command_for(const TrackEncoderConfig& encoders, unsigned rpdo_number);
+
 // Throws std::invalid_argument for invalid signals or two overlapping signals in one frame.
 void validate(const TrackCommandEncoding& encoding);
 

@@ -107,7 +107,11 @@ struct DdsOutletStats {
   std::uint64_t polling_windows = 0;
   std::uint64_t polled_handovers = 0;
   std::uint64_t odometry_dropped = 0;  // /odom states not queued: the outlet thread was >= 256 behind
+  std::uint64_t velocity_commands = 0;          // rt/cmd_vel setpoints handed to the drive
+  std::uint64_t velocity_commands_ignored = 0;  // rt/cmd_vel while paused, not in manual mode, or no drive
 };
+
+class TrackDrive;
 
 class DdsOutlet final : public CloudObserver, public CameraImageSink {
  public:
@@ -117,6 +121,10 @@ class DdsOutlet final : public CloudObserver, public CameraImageSink {
   ~DdsOutlet() override;  // stops the thread if still running
   DdsOutlet(const DdsOutlet&) = delete;
   DdsOutlet& operator=(const DdsOutlet&) = delete;
+
+  // Before start(): rt/cmd_vel setpoints go to `drive` (with dds.velocity_commands), and PAUSE or a
+  // mode other than manual holds it at zero.
+  void set_track_drive(TrackDrive* drive);
 
   void start();
   // Publishes what is still in the mailboxes, then stops and joins the thread.

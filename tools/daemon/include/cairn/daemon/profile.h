@@ -16,7 +16,9 @@
 #include "cairn/core/measurements.h"
 #include "cairn/core/transform.h"
 #include "cairn/drivers/can/can_signal.h"
+#include "cairn/drivers/can/track_command_encoder.h"
 #include "cairn/drivers/can/track_encoder_config.h"
+#include "cairn/drivers/can/track_motor_command.h"
 
 namespace cairn::daemon {
 
@@ -241,6 +243,7 @@ struct DdsOptions {
   double status_period_s = 1.0;      // rt/cairn/status; 0: off
   bool tf_static = true;             // rt/tf_static with the sensor mounts
   bool commands = true;              // subscribe rt/cairn/command, answer on rt/cairn/command_ack
+  bool velocity_commands = true;     // with a drive: subscribe rt/cmd_vel (geometry_msgs/Twist, teleop)
   bool cameras = true;               // rt/camera/<source>/compressed for every v4l2_camera source
   double camera_max_rate_hz = 5.0;   // each camera topic at most this often; 0: every frame
   bool occupancy_grid = true;        // rt/map (2D slice) with every rt/map/points
@@ -251,6 +254,19 @@ struct DdsOptions {
   // The outlet thread polls for this long before and after each predicted /odom hand-over (the odometry
   // is periodic), so the hand-over costs no futex wake-up; 0: it only sleeps. 0..2000 us.
   double handover_spin_us = 0.0;
+};
+
+// cairnd's motor command path (drive.*, track_drive.h): body-twist setpoints from the operator
+// (rt/cmd_vel) become left/right track speeds, limited and dead-man supervised, sent as CAN frames on
+// the bus of a canopen_track_encoders source. Absent: cairnd never sends a motor command.
+struct DriveOptions {
+  bool enabled = false;
+  std::string source;                     // drive.source: the canopen_track_encoders source
+  drivers::TrackCommandEncoding command;  // drive.command (track_command_encoder.h); default: RPDO1 0x60FF
+                                          // of the encoder nodes, in the encoders' velocity units
+  drivers::MotorCommandOptions limits;    // track_width_m, slip_factor, max_track_speed_m_s,
+                                          // max_track_acceleration_m_s2, deadman_timeout_s
+  double period_s = 0.02;                 // drive.period_s: control cycle (a command frame pair each)
 };
 
 struct RobotProfile {
@@ -266,6 +282,7 @@ struct RobotProfile {
   OdometryOptions odometry;
   LoopClosureOptions loop_closure;
   DdsOptions dds;
+  DriveOptions drive;
 
   const SourceOptions* find_source(const std::string& source_name) const;
 };
@@ -280,6 +297,10 @@ std::optional<OdometrySources> odometry_sources(const RobotProfile& profile);
 
 // Throws cairn::ConfigError on any problem, with file:line:column.
 RobotProfile load_robot_profile(const std::filesystem::path& path);
+
+// The track encoder layout a canopen_track_encoders source uses: track_encoders.*, or the CANopen TPDO
+// preset with its defaults.
+drivers::TrackEncoderConfig track_encoder_config_of(const SourceOptions& source);
 
 const char* to_string(DeviceKind kind);
 // VLP-16, VLP-32C or HDL-32E: the devices the Velodyne decoder handles.
