@@ -53,11 +53,12 @@ sources:
       translation_m: [0.35, 0.0, 0.30]
 
   # Safecast bGeigie Nano: one log line every 5 s (only the workshop-radiation course simulates a
-  # source). Recorded and replayed; cairnd does not decode it yet, so it is not monitored.
+  # source); cairnd decodes the dose rate (summary.json `dosimeter`). Monitored at 0.2 lines/s: dead
+  # after 25 s of silence (health.liveness_factor 5 / 0.2 Hz).
   - name: dosimeter
     device: safecast_bgeigie
     serial: {device_path: /tmp/cairn-sim/dosimeter, baud_rate: 9600}
-    expected_rate_hz: 0
+    expected_rate_hz: 0.2
     critical: false
     queue: {depth: 64}
     mount:

@@ -24,6 +24,7 @@
 #include "cairn/core/packet_pool.h"
 #include "cairn/daemon/camera_stage.h"
 #include "cairn/daemon/dds_outlet.h"
+#include "cairn/daemon/dosimeter_stage.h"
 #include "cairn/daemon/actuator_angle_feed.h"
 #include "cairn/daemon/gpio_edge_stage.h"
 #include "cairn/daemon/can_track_encoder_stage.h"
@@ -68,7 +69,7 @@ std::optional<std::uint16_t> ouster_imu_stream(const SourceOptions& s, const Raw
 }
 
 // Which decoder stage a source gets in this build (none: its bytes are only recorded).
-enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar, kGpioEdges, kCamera, kOusterImu };
+enum class DecoderKind { kNone, kVelodyne, kOuster, kXsens, kCanTracks, kTiRadar, kGpioEdges, kCamera, kOusterImu, kDosimeter };
 
 // `dds`: cameras are decoded only for the outlet's image topics.
 DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams, const DdsOutlet* dds) {
@@ -84,6 +85,7 @@ DecoderKind decoder_for(const SourceOptions& s, const RawStreamTable& streams, c
     case DeviceKind::kCanopenTrackEncoders: return DecoderKind::kCanTracks;
     case DeviceKind::kTiMmwaveRadar: return DecoderKind::kTiRadar;
     case DeviceKind::kGpioIndexPulse: return DecoderKind::kGpioEdges;
+    case DeviceKind::kSafecastBgeigie: return DecoderKind::kDosimeter;
     default: return DecoderKind::kNone;
   }
 }
@@ -191,6 +193,7 @@ struct Pipeline {
   std::vector<NamedStage<TiMmwaveRadarStage>> radar_stages;
   std::vector<NamedStage<GpioEdgeStage>> gpio_stages;
   std::vector<NamedStage<CameraStage>> camera_stages;
+  std::vector<NamedStage<DosimeterStage>> dosimeter_stages;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<ImuSample>>>> imu_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<TrackEncoderSample>>>> track_queues;
   std::vector<std::unique_ptr<MeasurementQueue<Stamped<RadarDetections>>>> radar_queues;
@@ -466,6 +469,12 @@ void build(Pipeline& p, const DaemonOptions& o, const std::filesystem::path& rec
         thread->set_stage(std::move(stage));
         break;
       }
+      case DecoderKind::kDosimeter: {
+        auto stage = std::make_unique<DosimeterStage>(s, q, *p.pools[i], &p.counters[i]->frames);
+        p.dosimeter_stages.push_back({name, stage.get()});
+        thread->set_stage(std::move(stage));
+        break;
+      }
       case DecoderKind::kGpioEdges: {
         auto stage = std::make_unique<GpioEdgeStage>(s, q, *p.pools[i], feed_of(s.name));
         p.gpio_stages.push_back({name, stage.get()});
@@ -660,6 +669,19 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
                         {"frames_lost", s.frames_lost}, {"garbage_bytes", s.garbage_bytes},
                         {"truncated_frames", s.truncated_frames}, {"missed_frames", s.missed_frames},
                         {"decode_errors", s.decode_errors}, {"errors_by_reason", reasons_json(s.errors_by_reason)}};
+  }
+  for (const auto& [name, stage] : p.dosimeter_stages) {
+    const DosimeterStageStats d = stage->stats();
+    j["dosimeter"][name] = {{"chunks", d.chunks},
+                            {"lines", d.lines},
+                            {"readings", d.readings},
+                            {"valid_readings", d.valid_readings},
+                            {"decode_errors", d.decode_errors},
+                            {"overlong_lines", d.overlong_lines},
+                            {"last_cpm", d.last_cpm},
+                            {"last_dose_rate_usv_h", d.last_dose_rate_usv_h},
+                            {"max_dose_rate_usv_h", d.max_dose_rate_usv_h},
+                            {"last_error", d.last_error}};
   }
   for (const auto& [name, stage] : p.gpio_stages) {
     const GpioEdgeStageStats s = stage->stats();

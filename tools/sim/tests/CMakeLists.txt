@@ -6,7 +6,7 @@ foreach(source ${CAIRN_SIM_TESTS})
   get_filename_component(name ${source} NAME_WE)
   add_executable(sim_${name} ${source})
   target_link_libraries(sim_${name} PRIVATE cairn_sim GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
-  if(name STREQUAL "ouster_replay_integration_test")
+  if(name STREQUAL "ouster_replay_integration_test" OR name STREQUAL "dosimeter_replay_integration_test")
     add_dependencies(sim_${name} cairnd)  # runs the daemon on a simulated recording
   endif()
   target_compile_definitions(sim_${name} PRIVATE
