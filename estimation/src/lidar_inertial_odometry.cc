@@ -170,7 +170,34 @@ LidarInertialOdometry::~LidarInertialOdometry() = default;
 std::optional<Rigid3d> LidarInertialOdometry::pose_at(Time time) const {
   const auto p = trajectory_.pose_at(time);
   if (!p) return std::nullopt;
+  if (odometry_ && options_.odometry_shaped_output) {
+    if (const auto shaped = odometry_shaped_pose_at(time)) return shaped;
+  }
   return to_rigid(*p);
+}
+
+// Between control points the odometry's own motion, anchored at both ends: from control point a the
+// odometry's increment to `time`, times the share (by time) of the correction that closes the segment
+// at control point b. Within a segment it keeps the IMU-rate motion (ramp edges, turns on the spot)
+// that straight interpolation between control points a second apart would cut off.
+std::optional<Rigid3d> LidarInertialOdometry::odometry_shaped_pose_at(Time time) const {
+  const std::optional<std::size_t> i = trajectory_.segment_index(time);
+  const auto& points = trajectory_.control_points();
+  if (!i || *i + 1 >= points.size()) return std::nullopt;
+  const auto& a = points[*i];
+  const auto& b = points[*i + 1];
+  const auto odometry_a = odometry_(a.time);
+  const auto odometry_b = odometry_(b.time);
+  const auto odometry_t = odometry_(time);
+  if (!odometry_a || !odometry_b || !odometry_t) return std::nullopt;
+  const Rigid3d T_a = to_rigid(a.pose);
+  const Rigid3d T_b = to_rigid(b.pose);
+  const Rigid3d predicted_b = T_a * (odometry_a->inverse() * *odometry_b);
+  const Rigid3d correction = predicted_b.inverse() * T_b;  // in b's predicted frame
+  const double alpha = static_cast<double>((time - a.time).ns()) / static_cast<double>((b.time - a.time).ns());
+  const Eigen::Vector3d rotation_vector = so3::log_quaternion(correction.rotation());
+  const Rigid3d partial(alpha * correction.translation(), so3::exp_quaternion(Eigen::Vector3d(alpha * rotation_vector)));
+  return T_a * (odometry_a->inverse() * *odometry_t) * partial;
 }
 
 std::vector<std::shared_ptr<const mapping::Submap3d>> LidarInertialOdometry::take_finished_submaps() {

@@ -179,6 +179,62 @@ TEST(LidarInertialOdometry, DiscreteAblationRegistersOnTheSameData) {
   EXPECT_LT(d.final_rotation_error_deg, 0.5);
 }
 
+// Between control points pose_at() follows the odometry's motion (anchored at both points), so the
+// 1 Hz, 10 deg pitching that a straight interpolation over a 0.2 s segment flattens is kept.
+double worst_rotation_between_control_points_deg(bool odometry_shaped) {
+  LidarInertialOdometryOptions options = test_options();
+  options.control_points_per_sweep = 1;
+  options.odometry_shaped_output = odometry_shaped;
+  const cairn::testing::BoxRoom room;
+  LidarInertialOdometry odometry(options, [](Time t) { return std::optional<Rigid3d>(odometry_at(t)); });
+  constexpr int kSweeps = 8;
+  double worst = 0.0;
+  for (int k = 0; k < kSweeps; ++k) {
+    const Time start = Time::from_ns(k * kSweepNs);
+    const Sweep sweep = make_sweep(room, start);
+    LidarSweepInput input;
+    input.start_time = start;
+    input.end_time = sweep_end(k);
+    input.points_in_base = sweep.points;
+    input.time_offsets_ns = sweep.offsets_ns;
+    const auto result = odometry.add_sweep(input);
+    EXPECT_TRUE(result.ok());
+    if (!result.ok()) return 1e9;
+    if (k < 2) continue;
+    // Within the last segment, sampled every 10 ms: the rotation error of the motion from its first
+    // control point a, less the time share of the error at its last point b (the registration's, the
+    // same for both shapes): what is left is the shape between the points.
+    const Time a = sweep_end(k - 1);
+    const Time b = sweep_end(k);
+    const auto at_a = odometry.pose_at(a);
+    const auto at_b = odometry.pose_at(b);
+    if (!at_a || !at_b) continue;
+    const auto error_vector = [&](Time t, const Rigid3d& estimate) {
+      const Rigid3d e = (truth_at(a).inverse() * truth_at(t)).inverse() * (at_a->inverse() * estimate);
+      const Eigen::AngleAxisd angle_axis(e.rotation());
+      return Eigen::Vector3d(angle_axis.angle() * angle_axis.axis());
+    };
+    const Eigen::Vector3d end_error = error_vector(b, *at_b);
+    for (std::int64_t t = a.ns(); t <= b.ns(); t += 10'000'000) {
+      const auto pose = odometry.pose_at(Time::from_ns(t));
+      if (!pose) continue;
+      const double alpha = static_cast<double>(t - a.ns()) / static_cast<double>((b - a).ns());
+      worst = std::max(worst, (error_vector(Time::from_ns(t), *pose) - alpha * end_error).norm() / kDeg);
+    }
+  }
+  return worst;
+}
+
+TEST(LidarInertialOdometry, PosesBetweenControlPointsFollowTheOdometrysMotion) {
+  const double linear = worst_rotation_between_control_points_deg(false);
+  const double shaped = worst_rotation_between_control_points_deg(true);
+  RecordProperty("linear_worst_deg", std::to_string(linear));
+  RecordProperty("shaped_worst_deg", std::to_string(shaped));
+  EXPECT_GT(linear, 1.0) << "the pitching is fast enough for the interpolation to cut it";
+  EXPECT_LT(shaped, 0.1 * linear);  // measured 0.02 deg against 1.8 deg
+  EXPECT_LT(shaped, 0.2);
+}
+
 TEST(LidarInertialOdometry, RejectsMalformedSweeps) {
   LidarInertialOdometry odometry(test_options());
   const std::vector<Eigen::Vector3f> points{{1.0F, 0.0F, 0.0F}, {0.0F, 2.0F, 0.0F}};

@@ -617,6 +617,7 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.enabled = map->optional<bool>("enabled", o.enabled);
     o.continuous_time = map->optional<bool>("continuous_time", o.continuous_time);
     o.control_points_per_sweep = map->optional<std::int32_t>("control_points_per_sweep", o.control_points_per_sweep, {1, 16});
+    o.odometry_shaped_poses = map->optional<bool>("odometry_shaped_poses", o.odometry_shaped_poses);
     o.odometry_translation_weight =
         map->optional<double>("odometry_translation_weight", o.odometry_translation_weight, {0.0, 1e6});
     o.odometry_rotation_weight = map->optional<double>("odometry_rotation_weight", o.odometry_rotation_weight, {0.0, 1e6});

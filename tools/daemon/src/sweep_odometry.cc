@@ -25,6 +25,7 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   SweepOdometryOptions o;
   o.discrete = !profile.odometry.continuous_time;
   o.lio.control_points_per_sweep = profile.odometry.control_points_per_sweep;
+  o.lio.odometry_shaped_output = profile.odometry.odometry_shaped_poses;
   o.lio.odometry_translation_weight = profile.odometry.odometry_translation_weight;
   o.lio.odometry_rotation_weight = profile.odometry.odometry_rotation_weight;
   o.lio.gravity_weight = profile.odometry.gravity_weight;

@@ -45,6 +45,9 @@ namespace cairn::estimation {
 struct LidarInertialOdometryOptions {
   bool continuous_time = true;                 // false: one pose per sweep (discrete ablation)
   int control_points_per_sweep = 2;            // free control points per sweep (continuous mode), >= 1
+  // pose_at() between control points follows the odometry's motion, anchored at both (true), or
+  // interpolates linearly between them (false).
+  bool odometry_shaped_output = true;
   double odometry_translation_weight = 20.0;   // 1/m on the relative-pose term
   double odometry_rotation_weight = 50.0;      // 1/rad (the thesis needed more rotation weight in forests)
   double gravity_weight = 0.0;                 // 1/rad on the tilt against the odometry's gravity; 0 = off
@@ -107,6 +110,7 @@ class LidarInertialOdometry {
 
  private:
   Rigid3d predict(Time time) const;
+  std::optional<Rigid3d> odometry_shaped_pose_at(Time time) const;
 
   LidarInertialOdometryOptions options_;
   OdometryPoseFunction odometry_;

@@ -191,6 +191,7 @@ struct OdometryOptions {
   bool enabled = true;                      // runs only when the profile has all three sources
   bool continuous_time = true;              // false: one pose per sweep (discrete ablation)
   int control_points_per_sweep = 2;         // free control points per sweep; 1..16
+  bool odometry_shaped_poses = true;        // poses between control points follow the WIO's motion
   double odometry_translation_weight = 20;  // 1/m, relative-pose term of eq. 5.12
   double odometry_rotation_weight = 50;     // 1/rad
   double gravity_weight = 0;                // 1/rad, tilt against the wheel-inertial odometry's gravity; 0 = off
