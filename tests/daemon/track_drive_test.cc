@@ -102,7 +102,8 @@ TEST(TrackDrive, SendsTheSetpointEveryCycleHoldsStopsOnTheDeadmanAndEndsAtZero) 
   const TrackDriveStats s = drive.stats();
   EXPECT_GT(s.cycles, 40U);
   EXPECT_GE(s.setpoints, 25U);
-  EXPECT_EQ(s.frames_sent % 2, 0U) << "a frame pair per cycle";
+  // A frame pair per cycle; the bus may fail between the two frames of one.
+  EXPECT_EQ((s.frames_sent + s.send_errors) % 2, 0U) << "a frame pair per cycle";
 }
 
 TEST(TrackDrive, OpeningARegularFileAsTheBusIsRefusedNamingTheSource) {
