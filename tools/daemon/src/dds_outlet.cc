@@ -190,6 +190,7 @@ struct DdsOutlet::Impl {
   std::optional<dds::Reader> cmd_vel_reader;
   void handle_velocity_command(const geometry_msgs_msg_dds__Twist_& twist);
   void update_drive_hold();
+  bool teleop_allowed() const { return mode == "manual" && !paused; }
 
   LatestValueMailbox<PackedCloud> sweep_box;
   LatestValueMailbox<PackedCloud> map_box;
@@ -543,7 +544,7 @@ void DdsOutlet::Impl::handle_command(const cairn_msgs_msg_dds__Command_& c) {
 // Teleop drives only in manual mode and not paused; otherwise the setpoint is dropped (counted) and the
 // drive holds the tracks at zero (update_drive_hold).
 void DdsOutlet::Impl::handle_velocity_command(const geometry_msgs_msg_dds__Twist_& twist) {
-  if (drive == nullptr || paused || mode != "manual") {
+  if (drive == nullptr || !teleop_allowed()) {
     velocity_commands_ignored.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -552,7 +553,7 @@ void DdsOutlet::Impl::handle_velocity_command(const geometry_msgs_msg_dds__Twist
 }
 
 void DdsOutlet::Impl::update_drive_hold() {
-  if (drive != nullptr) drive->hold(paused || mode != "manual");
+  if (drive != nullptr) drive->hold(!teleop_allowed());
 }
 
 void DdsOutlet::Impl::publish_ack(const AnsweredCommand& a, bool repeat) {

@@ -1,6 +1,5 @@
 #include "cairn/daemon/dosimeter_stage.h"
 
-#include <algorithm>
 #include <mutex>
 
 #include "cairn/core/logging.h"

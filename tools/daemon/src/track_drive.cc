@@ -108,7 +108,6 @@ TrackDriveStats TrackDrive::stats() const {
 }
 
 void TrackDrive::send(drivers::TrackSpeeds speeds) {
-  static RateLimitedLog failure_log(Duration::seconds(5.0));
   auto frames = drivers::encode_track_command(options_.command, speeds);
   if (!frames) {  // non-finite: never forward it, stop instead
     frames = drivers::encode_track_command(options_.command, drivers::TrackSpeeds{});
@@ -119,7 +118,7 @@ void TrackDrive::send(drivers::TrackSpeeds speeds) {
       frames_sent_.fetch_add(1, std::memory_order_relaxed);
     } else {
       send_errors_.fetch_add(1, std::memory_order_relaxed);
-      failure_log.warn(*logger("daemon"), "drive: {}: {}", bus_, ok.error().message);
+      failure_log_.warn(*logger("daemon"), "drive: {}: {}", bus_, ok.error().message);
     }
   }
   last_left_.store(speeds.left_m_s, std::memory_order_relaxed);

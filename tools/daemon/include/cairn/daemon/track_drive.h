@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "cairn/core/latest_value_mailbox.h"
+#include "cairn/core/logging.h"
 #include "cairn/core/time.h"
 #include "cairn/daemon/profile.h"
 #include "cairn/daemon/stage_metrics.h"
@@ -83,6 +84,7 @@ class TrackDrive {
   LatestValueMailbox<drivers::BodyTwistSample> setpoints_;
   std::atomic<bool> hold_{false};
   StageMetrics metrics_{"drive"};
+  RateLimitedLog failure_log_{Duration::seconds(5.0)};
   std::thread thread_;
   // Written by the drive thread, read by stats().
   std::atomic<std::uint64_t> cycles_{0};
