@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cairn/sim/imu_kinematics.h"
+
 namespace cairn::sim {
 namespace {
 
@@ -265,21 +267,15 @@ Time OusterImuSimulator::next_time() const {
 void OusterImuSimulator::emit_next(const EmitFn& emit) {
   const auto t_ns = static_cast<std::int64_t>(index_) * kPeriodNs;
   if (t_ns >= end_ns_) return;
-  constexpr double kDiffS = 0.002;
   constexpr double kGravity = 9.80665;
   constexpr double kGyroNoiseDegSqrtHz = 0.01;
   constexpr double kAccelNoiseGSqrtHz = 100e-6;
   const double rate_hz = 1e9 / static_cast<double>(kPeriodNs);
   const double t = static_cast<double>(t_ns) * 1e-9;
   const auto imu_pose = [&](double at) { return trajectory_.pose(at) * mount_.T_base_sensor(at) * T_sensor_imu_; };
-  const Rigid3d before = imu_pose(t - kDiffS);
-  const Rigid3d now = imu_pose(t);
-  const Rigid3d after = imu_pose(t + kDiffS);
-  const Eigen::AngleAxisd delta(before.rotation().conjugate() * after.rotation());
-  const Eigen::Vector3d omega_rad_s = delta.axis() * delta.angle() / (2.0 * kDiffS);
-  const Eigen::Vector3d a_world =
-      (after.translation() - 2.0 * now.translation() + before.translation()) / (kDiffS * kDiffS);
-  const Eigen::Vector3d specific_force = now.rotation().conjugate() * (a_world + Eigen::Vector3d(0.0, 0.0, kGravity));
+  const ImuKinematics k = mean_imu_kinematics(imu_pose, t, 1.0 / rate_hz, kGravity);
+  const Eigen::Vector3d& omega_rad_s = k.angular_velocity_rad_s;
+  const Eigen::Vector3d& specific_force = k.specific_force_m_s2;
   const auto stamp = static_cast<std::uint64_t>(start_.ns() + t_ns);
   std::byte* p = packet_.data();
   put_le(p, stamp, 8);

@@ -7,13 +7,13 @@
 #include <Eigen/Geometry>
 
 #include "cairn/drivers/xsens/xsens_xbus_frame.h"
+#include "cairn/sim/imu_kinematics.h"
 
 namespace cairn::sim {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kGravity = 9.80665;
-constexpr double kDiffS = 0.002;
 constexpr double kBiasSettleS = 100.0;
 
 void put_u8(std::vector<std::byte>& out, std::uint8_t v) { out.push_back(static_cast<std::byte>(v)); }
@@ -92,15 +92,11 @@ void XsensSimulator::emit_next(const EmitFn& emit) {
   if (t_ns >= end_ns_) return;
   const double t = static_cast<double>(t_ns) * 1e-9;
   const double dt = 1.0 / options_.rate_hz;
-  const Rigid3d before = trajectory_.pose(t - kDiffS) * T_base_imu_;
-  const Rigid3d now = trajectory_.pose(t) * T_base_imu_;
-  const Rigid3d after = trajectory_.pose(t + kDiffS) * T_base_imu_;
-  const Eigen::AngleAxisd delta(before.rotation().conjugate() * after.rotation());
-  const Eigen::Vector3d omega = delta.axis() * delta.angle() / (2.0 * kDiffS);
-  const Eigen::Vector3d a_world =
-      (after.translation() - 2.0 * now.translation() + before.translation()) / (kDiffS * kDiffS);
-  const Eigen::Vector3d specific_force =
-      now.rotation().conjugate() * (a_world + Eigen::Vector3d(0.0, 0.0, kGravity));
+  const auto imu_pose = [this](double at) { return trajectory_.pose(at) * T_base_imu_; };
+  const ImuKinematics k = mean_imu_kinematics(imu_pose, t, dt, kGravity);
+  const Rigid3d now = imu_pose(t);
+  const Eigen::Vector3d& omega = k.angular_velocity_rad_s;
+  const Eigen::Vector3d& specific_force = k.specific_force_m_s2;
 
   const double gyro_sigma = options_.gyro_noise_deg_s_sqrt_hz * kDegToRad * std::sqrt(options_.rate_hz);
   const double accel_sigma = options_.accel_noise_ug_sqrt_hz * 1e-6 * kGravity * std::sqrt(options_.rate_hz);

@@ -42,7 +42,7 @@ struct RunStats {
 class Simulation {
  public:
   // Commanded drive: how far past the next message the motion is computed (the devices look up to
-  // 5 ms ahead for their finite differences); also the latency of a command.
+  // 5.1 ms ahead: the 100 Hz IMU's half interval); also the latency of a command.
   static constexpr double kLookaheadS = 0.01;
 
   Simulation(const Scenario& scenario, const SimulationOptions& options);
