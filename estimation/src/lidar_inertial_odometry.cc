@@ -249,10 +249,28 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
   result.time = sweep.end_time;
 
   // Control points: the fixed first one (previous sweep's last), then the free ones, predicted.
+  // Points before this time are not used: the first sweep may start before the odometry has a pose.
+  Time first_usable = Time::min();
   if (trajectory_.empty()) {
-    const std::optional<Rigid3d> seeded = odometry_ ? odometry_(sweep.start_time) : std::nullopt;
+    Time start = sweep.start_time;
+    std::optional<Rigid3d> seeded = odometry_ ? odometry_(start) : std::nullopt;
+    if (odometry_ && !seeded) {
+      // The odometry was initialised during the sweep (a pose at some time means poses after it): start
+      // the trajectory where it begins, to 1 ms. Anchoring the start at an unknown pose instead would
+      // smear this sweep's points over the motion made before.
+      if (!odometry_(sweep.end_time)) return Error{"lidar odometry: the odometry has no pose within the first sweep yet"};
+      Time no_pose = start;
+      Time pose = sweep.end_time;
+      while ((pose - no_pose).ns() > 1'000'000) {
+        const Time middle = no_pose + Duration::nanoseconds((pose - no_pose).ns() / 2);
+        (odometry_(middle) ? pose : no_pose) = middle;
+      }
+      start = pose;
+      seeded = odometry_(start);
+      first_usable = start;
+    }
     if (seeded) up_in_local_ = Eigen::Vector3d::UnitZ();
-    (void)trajectory_.add(sweep.start_time, to_pose(seeded.value_or(predict(sweep.start_time))));
+    (void)trajectory_.add(start, to_pose(seeded.value_or(predict(start))));
   } else if (!up_in_local_ && odometry_ && options_.gravity_weight > 0.0) {
     if (const std::optional<Rigid3d> T_odom_base = odometry_(trajectory_.end_time())) {
       const Rigid3d T_local_base = to_rigid(trajectory_.control_points().back().pose);
@@ -410,6 +428,7 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
   origins_.clear();
   normals_.clear();
   for (std::size_t i : inserted) {
+    if (point_time(i) < first_usable) continue;
     const auto pose = trajectory_.pose_at(std::max(point_time(i), trajectory_.start_time()));
     if (!pose) continue;
     const Rigid3d T = to_rigid(*pose);

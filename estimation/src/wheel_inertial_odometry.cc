@@ -224,12 +224,27 @@ void WheelInertialOdometry::try_initialise(Time time) {
   k.p = -(k.q * t_imu_base);
   k.b.head<3>() = w.gyro_sum / n;
   k.gyro = w.last_gyro;
-  k.at_rest = true;
+  // A quiet IMU is also what a robot driving steadily on level ground reads: with fresh encoders the
+  // first velocity is theirs and the state is at rest only if they stand too. Without encoders the
+  // quiet IMU is taken as rest (nothing better is known).
+  const double gap = options_.encoder_max_gap_s;
+  if (!w.tracks.empty() && std::abs((time - w.tracks.back().time).to_seconds()) <= gap) {
+    const Window::TrackEntry& e = w.tracks.back();
+    const Eigen::Vector3d u = imu_velocity_in_base_from_tracks(e.left, e.right, k.gyro - k.b.head<3>(),
+                                                               options_.tracks.T_base_imu);
+    k.v = k.q * (options_.tracks.T_base_imu.rotation().conjugate() * u);
+    k.at_rest = detector_.at_rest();
+  } else {
+    k.at_rest = true;
+  }
   w.prior = Window::Prior{k.time, k.p, k.q, k.v, k.b};
+  const bool k_at_rest = k.at_rest;
   w.keyframes.push_back(std::move(k));
   w.next_keyframe_time = time + Duration::seconds(1.0 / options_.keyframe_rate_hz);
   ++stats_.keyframes;
-  ++stats_.rest_keyframes;
+  if (k_at_rest) {
+    ++stats_.rest_keyframes;
+  }
   stats_.initialised = true;
 }
 

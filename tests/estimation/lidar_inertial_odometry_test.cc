@@ -235,6 +235,50 @@ TEST(LidarInertialOdometry, PosesBetweenControlPointsFollowTheOdometrysMotion) {
   EXPECT_LT(shaped, 0.2);
 }
 
+TEST(LidarInertialOdometry, AFirstSweepBeganBeforeTheOdometryStartsWhereTheOdometryDoes) {
+  // The wheel-inertial odometry initialises at 0.1 s, halfway through the first sweep (a lidar
+  // streaming before the IMU has rested long enough). The trajectory starts at the odometry's first
+  // pose; the points before it cannot be placed and stay out of the map. A sweep wholly before it is
+  // refused.
+  const cairn::testing::BoxRoom room;
+  const Time initialised = Time::from_ns(kSweepNs / 2);
+  const auto late_odometry = [initialised](Time t) -> std::optional<Rigid3d> {
+    if (t < initialised) return std::nullopt;
+    return odometry_at(t);
+  };
+  const Sweep sweep = make_sweep(room, Time::from_ns(0));
+  LidarSweepInput input;
+  input.start_time = Time::from_ns(0);
+  input.end_time = sweep_end(0);
+  input.points_in_base = sweep.points;
+  input.time_offsets_ns = sweep.offsets_ns;
+  {
+    LidarInertialOdometry odometry(test_options(), [](Time t) -> std::optional<Rigid3d> {
+      if (t < Time::from_ns(kSweepNs * 2)) return std::nullopt;
+      return odometry_at(t);
+    });
+    EXPECT_FALSE(odometry.add_sweep(input).ok());
+    EXPECT_FALSE(odometry.started());
+  }
+  LidarInertialOdometry whole(test_options(), [](Time t) { return std::optional<Rigid3d>(odometry_at(t)); });
+  const auto all = whole.add_sweep(input);
+  ASSERT_TRUE(all.ok());
+  LidarInertialOdometry odometry(test_options(), late_odometry);
+  const auto r = odometry.add_sweep(input);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(odometry.started());
+  EXPECT_FALSE(odometry.pose_at(initialised - Duration::milliseconds(5)).has_value());
+  for (const Time t : {initialised + Duration::milliseconds(2), initialised + Duration::milliseconds(50), sweep_end(0)}) {
+    const std::optional<Rigid3d> pose = odometry.pose_at(t);
+    ASSERT_TRUE(pose.has_value());
+    EXPECT_LT((pose->translation() - odometry_at(t).translation()).norm(), 1e-3);
+    EXPECT_LT(pose->rotation().angularDistance(odometry_at(t).rotation()), 1e-3);
+  }
+  // About half of the sweep's points are after the odometry's start.
+  EXPECT_GT(r->inserted_points, all->inserted_points / 3);
+  EXPECT_LT(r->inserted_points, 2 * all->inserted_points / 3);
+}
+
 TEST(LidarInertialOdometry, RejectsMalformedSweeps) {
   LidarInertialOdometry odometry(test_options());
   const std::vector<Eigen::Vector3f> points{{1.0F, 0.0F, 0.0F}, {0.0F, 2.0F, 0.0F}};

@@ -244,6 +244,49 @@ TEST(WheelInertialOdometry, ASteadyTurnAtStartUpIsNotTakenForRestAndGyroBias) {
   EXPECT_LT(Eigen::AngleAxisd(last->T_odom_base.rotation()).angle(), 0.01);  // no spin after initialisation
 }
 
+TEST(WheelInertialOdometry, SwitchedOnWhileDrivingSteadilyStartsAtTheEncodersSpeed) {
+  // Switched on while driving straight at 0.5 m/s on level ground: the IMU is as quiet as at rest (no
+  // acceleration, no turn), so it initialises, but the robot moves. The first state takes the encoders'
+  // speed and is not a rest state; the odometry then follows the drive from its first pose on. Taking
+  // the quiet IMU for rest would pin it to the start, 0.5 m/s too slow.
+  const double speed_m_s = 0.5;
+  for (const bool with_encoders : {true, false}) {
+    SCOPED_TRACE(with_encoders ? "with encoders" : "IMU only");
+    WheelInertialOdometry wio(test_options(false));
+    std::optional<OdometryState> first;
+    for (int i = 0; i < 1200; ++i) {  // 3 s at 400 Hz
+      const double t = 1.0 + i / 400.0;
+      if (with_encoders && i % 4 == 0) {
+        TrackEncoderSample e;
+        e.receive_time = Time::from_seconds(t);
+        e.left_velocity_m_s = speed_m_s;
+        e.right_velocity_m_s = speed_m_s;
+        ASSERT_TRUE(wio.add_track_encoders(e).ok());
+      }
+      ImuSample s;
+      s.receive_time = Time::from_seconds(t);
+      s.angular_velocity_rad_s = Eigen::Vector3d::Zero();
+      s.linear_acceleration_m_s2 = Eigen::Vector3d(0, 0, 9.80665);
+      ASSERT_TRUE(wio.add_imu(s).ok());
+      if (!first) first = wio.latest();
+    }
+    ASSERT_TRUE(first.has_value());
+    const std::optional<OdometryState> last = wio.latest();
+    ASSERT_TRUE(last.has_value());
+    const double travelled_m = (last->T_odom_base.translation() - first->T_odom_base.translation()).x();
+    const double elapsed_s = (last->time - first->time).to_seconds();
+    if (with_encoders) {
+      EXPECT_NEAR(first->linear_velocity_odom_m_s.x(), speed_m_s, 1e-6);
+      EXPECT_EQ(wio.stats().rest_keyframes, 0u);
+      EXPECT_NEAR(travelled_m, speed_m_s * elapsed_s, 0.02 * speed_m_s * elapsed_s);
+    } else {
+      // Nothing tells it the robot moves: a quiet IMU is rest.
+      EXPECT_NEAR(first->linear_velocity_odom_m_s.norm(), 0.0, 1e-9);
+      EXPECT_LT(std::abs(travelled_m), 0.01);
+    }
+  }
+}
+
 TEST(WheelInertialOdometry, PublishesEachImuSampleWithLowLatencyWhileSolving) {
   const RunResult r = run(drive_truth(), SensorNoise{}, test_options(true), 8.0, true);
   ASSERT_GT(r.latency_s.size(), 1000U);

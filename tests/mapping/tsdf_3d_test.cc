@@ -224,6 +224,51 @@ TEST(OrganizedScanNormals, RecoversThePlaneNormalAndStopsAtDepthDiscontinuities)
   EXPECT_THROW(estimate_organized_normals(points, kRows, kColumns, {}, wrong_size), std::invalid_argument);
 }
 
+TEST(RingScanNormals, RecoversTheWallNormalsFromRingsAndTimesOfAListedSweep) {
+  // A 16-ring scanner turning at 10 Hz in front of a wall at x = 4 m with a recess 2 m deeper to the
+  // left, as a decoded sweep lists its points: firings in time order, the rings of a firing 2.3 us
+  // apart, returns dropped here and there, and the list not in time order (two packets swapped). Every
+  // point gets its wall's normal; none across the 2 m step.
+  std::vector<Eigen::Vector3f> points;
+  std::vector<std::uint16_t> rings;
+  std::vector<std::int64_t> times;
+  for (int firing = 0; firing < 300; ++firing) {
+    const double azimuth = -0.5 + firing * 0.0035;  // rad, about 60 deg in front
+    for (int ring = 0; ring < 16; ++ring) {
+      if ((firing * 16 + ring) % 23 == 0) continue;  // no return
+      const double elevation = (-15.0 + 2.0 * ring) * M_PI / 180.0;
+      const Eigen::Vector3d d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                              std::sin(elevation));
+      const double wall_x = azimuth < 0.1 ? 4.0 : 6.0;
+      points.push_back((wall_x / d.x() * d).cast<float>());
+      rings.push_back(static_cast<std::uint16_t>(ring));
+      times.push_back(firing * 55'296 + ring * 2'304);
+    }
+  }
+  std::rotate(points.begin(), points.begin() + 800, points.begin() + 1600);
+  std::rotate(rings.begin(), rings.begin() + 800, rings.begin() + 1600);
+  std::rotate(times.begin(), times.begin() + 800, times.begin() + 1600);
+  RingScanNormalEstimator estimator;
+  std::vector<Eigen::Vector3d> normals;
+  estimator.estimate(points, rings, times, normals);
+  ASSERT_EQ(normals.size(), points.size());
+  std::size_t good = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    ASSERT_TRUE(normals[i].allFinite()) << i;
+    EXPECT_GT(std::abs(normals[i].x()), 0.9999) << i;
+    good += std::abs(normals[i].x()) > 0.9999 ? 1 : 0;
+  }
+  EXPECT_EQ(good, points.size());
+  // A point alone on its ring has no horizontal neighbour: no normal.
+  const std::vector<Eigen::Vector3f> lone{{4.0F, 0.0F, 0.0F}, {4.0F, 0.0F, 0.1F}};
+  const std::vector<std::uint16_t> lone_rings{0, 1};
+  const std::vector<std::int64_t> lone_times{0, 10};
+  estimator.estimate(lone, lone_rings, lone_times, normals);
+  EXPECT_FALSE(normals[0].allFinite());
+  std::vector<std::uint16_t> short_rings(3);
+  EXPECT_THROW(estimator.estimate(points, short_rings, times, normals), std::invalid_argument);
+}
+
 TEST(MultiResolutionTsdf3d, KeepsTheSameRelativeTruncationAndFallsBackToTheCoarseLevel) {
   MultiResolutionTsdf3dOptions options;
   options.finest_resolution_m = 0.05;

@@ -31,6 +31,9 @@ void add_map_3d_options(CLI::App& command, Map3dArguments& arguments) {
       ->check(CLI::PositiveNumber);
   command.add_flag("--sweep-poses", arguments.sweep_poses_only,
                    "3D (MCAP input): trajectory with one pose per sweep end (default: at IMU rate)");
+  command.add_option("--wheel-inertial-trajectory", arguments.wheel_inertial_trajectory,
+                     "3D (MCAP input): also write the wheel-inertial odometry alone (TUM, odom frame, IMU rate): "
+                     "the baseline the lidar odometry corrects");
   command.add_flag("--loop-closure", arguments.loop_closure,
                    "3D (MCAP input): loop closure and pose-graph optimisation (the profile's loop_closure "
                    "section; on even if it says enabled: false)");
@@ -77,6 +80,12 @@ int run_map_3d(const Map3dArguments& a) {
   if (a.map_dir) options.map_dir = *a.map_dir;
   const bool wants_global_slam = a.loop_closure || a.save_state || a.load_state;
   if (wants_global_slam && !options.loop_closure) options.loop_closure = daemon::global_slam_3d_options(profile.loop_closure);
+  if (options.loop_closure && options.loop_closure->matcher.map_level >= profile.odometry.tsdf_levels) {
+    fmt::print(stderr, "cairn map: {}: loop_closure.search_level {} is not a level of the odometry's {}-level submaps "
+                       "(odometry.tsdf_levels)\n",
+               a.profile.string(), options.loop_closure->matcher.map_level, profile.odometry.tsdf_levels);
+    return 2;
+  }
   // The back-end is made here (new, or loaded to continue or localise), so that its state can be saved
   // after the run; lockstep: the same recording always gives the same map.
   StateFigures state;
@@ -136,6 +145,13 @@ int run_map_3d(const Map3dArguments& a) {
   if (r->unplaced_imu_rate_poses > 0) {
     fmt::print(stderr, "cairn map: {} IMU-rate poses left out: their sweeps are before the loaded state's last one but "
                        "not in it (another recording?)\n", r->unplaced_imu_rate_poses);
+  }
+  if (a.wheel_inertial_trajectory) {
+    if (Result<void> w = mapping::write_tum_trajectory_file(a.wheel_inertial_trajectory->string(), r->wheel_inertial_poses);
+        !w) {
+      fmt::print(stderr, "cairn map: {}\n", w.error().message);
+      return 1;
+    }
   }
   const mapping::Trajectory3d& poses = a.sweep_poses_only ? r->sweep_poses : r->imu_rate_poses;
   if (Result<void> w = mapping::write_tum_trajectory_file(a.trajectory.string(), poses); !w) {

@@ -29,6 +29,7 @@ struct Map3dArguments {
   bool discrete = false;                 // one pose per sweep instead of the continuous-time trajectory
   std::optional<double> duration_s;      // map only the first seconds of the recording
   bool sweep_poses_only = false;         // trajectory: one pose per sweep end (default: IMU rate)
+  std::optional<std::filesystem::path> wheel_inertial_trajectory;  // TUM output: the wheel-inertial odometry alone
   bool loop_closure = false;             // loop closure and pose graph even if the profile has it off
   bool quiet = false;
   std::optional<std::filesystem::path> save_state;  // GlobalSlam3d state after the run

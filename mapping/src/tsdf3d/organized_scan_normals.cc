@@ -1,5 +1,6 @@
 #include "cairn/mapping/tsdf3d/organized_scan_normals.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -23,6 +24,15 @@ std::optional<Eigen::Vector3d> tangent(const Eigen::Vector3d& p, const Eigen::Ve
   return std::nullopt;
 }
 
+std::optional<Eigen::Vector3d> normal_of(const std::optional<Eigen::Vector3d>& horizontal,
+                                         const std::optional<Eigen::Vector3d>& vertical, double min_sine) {
+  if (!horizontal || !vertical) return std::nullopt;
+  const Eigen::Vector3d n = horizontal->cross(*vertical);
+  const double scale = horizontal->norm() * vertical->norm();
+  if (!(scale > 0.0) || n.norm() < min_sine * scale) return std::nullopt;
+  return n.normalized();
+}
+
 }  // namespace
 
 void estimate_organized_normals(std::span<const Eigen::Vector3d> points, int rows, int columns,
@@ -44,11 +54,54 @@ void estimate_organized_normals(std::span<const Eigen::Vector3d> points, int row
       if (!p.allFinite()) continue;
       const auto horizontal = tangent(p, at(r, c - 1), at(r, c + 1), options.max_neighbor_distance_m);
       const auto vertical = tangent(p, at(r - 1, c), at(r + 1, c), options.max_neighbor_distance_m);
-      if (!horizontal || !vertical) continue;
-      const Eigen::Vector3d n = horizontal->cross(*vertical);
-      const double scale = horizontal->norm() * vertical->norm();
-      if (!(scale > 0.0) || n.norm() < options.min_sine * scale) continue;
-      normals[i] = n.normalized();
+      if (const auto n = normal_of(horizontal, vertical, options.min_sine)) normals[i] = *n;
+    }
+  }
+}
+
+void RingScanNormalEstimator::estimate(std::span<const Eigen::Vector3f> points, std::span<const std::uint16_t> rings,
+                                       std::span<const std::int64_t> times_ns, std::vector<Eigen::Vector3d>& normals) {
+  if (rings.size() != points.size() || times_ns.size() != points.size()) {
+    throw std::invalid_argument("RingScanNormalEstimator: points, rings and times must have the same size");
+  }
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  normals.assign(points.size(), nan);
+  for (auto& ring : by_ring_) ring.clear();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (rings[i] >= by_ring_.size()) by_ring_.resize(static_cast<std::size_t>(rings[i]) + 1);
+    by_ring_[rings[i]].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (auto& ring : by_ring_) {
+    std::stable_sort(ring.begin(), ring.end(), [&](std::uint32_t a, std::uint32_t b) { return times_ns[a] < times_ns[b]; });
+  }
+  const auto point = [&](std::uint32_t i) { return Eigen::Vector3d(points[i].cast<double>()); };
+  // The point of `ring` nearest in time to t, or none.
+  const auto nearest_in_ring = [&](std::size_t ring, std::int64_t t) -> std::optional<std::uint32_t> {
+    if (ring >= by_ring_.size() || by_ring_[ring].empty()) return std::nullopt;
+    const auto& r = by_ring_[ring];
+    const auto after = std::lower_bound(r.begin(), r.end(), t, [&](std::uint32_t i, std::int64_t v) { return times_ns[i] < v; });
+    if (after == r.begin()) return *after;
+    if (after == r.end()) return *std::prev(after);
+    const std::uint32_t before = *std::prev(after);
+    return times_ns[*after] - t < t - times_ns[before] ? *after : before;
+  };
+  const double max_distance = options_.max_neighbor_distance_m;
+  for (std::size_t ring = 0; ring < by_ring_.size(); ++ring) {
+    const auto& r = by_ring_[ring];
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const std::uint32_t i = r[k];
+      const Eigen::Vector3d p = point(i);
+      if (!p.allFinite()) continue;
+      std::optional<Eigen::Vector3d> previous, next, below, above;
+      if (k > 0) previous = point(r[k - 1]);
+      if (k + 1 < r.size()) next = point(r[k + 1]);
+      if (ring > 0) {
+        if (const auto j = nearest_in_ring(ring - 1, times_ns[i])) below = point(*j);
+      }
+      if (const auto j = nearest_in_ring(ring + 1, times_ns[i])) above = point(*j);
+      const auto horizontal = tangent(p, previous ? &*previous : nullptr, next ? &*next : nullptr, max_distance);
+      const auto vertical = tangent(p, below ? &*below : nullptr, above ? &*above : nullptr, max_distance);
+      if (const auto n = normal_of(horizontal, vertical, options_.min_sine)) normals[i] = *n;
     }
   }
 }

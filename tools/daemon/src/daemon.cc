@@ -727,6 +727,7 @@ nlohmann::json summary_json(const Pipeline& p, const DaemonOptions& o, const std
         {"continuous_time", p.profile.odometry.continuous_time},
         {"lidar", {{"sweeps_queued", s.sweeps_queued}, {"sweeps_registered", s.sweeps_registered},
                    {"sweeps_forced", s.sweeps_forced}, {"sweeps_rejected", s.sweeps_rejected},
+                   {"sweeps_before_odometry", s.sweeps_before_odometry},
                    {"solve_time_s", s.solve_time_s}}},
         {"wheel_inertial", {{"initialised", w.initialised}, {"imu_samples", w.imu_samples},
                             {"imu_rejected", w.imu_rejected}, {"track_samples", w.track_samples},

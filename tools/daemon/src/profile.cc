@@ -625,6 +625,13 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.submap_fine_max_range_m = map->optional<double>("submap_fine_max_range_m", o.submap_fine_max_range_m, {0.0, 1e4});
     o.submap_insertions = map->optional<std::int32_t>("submap_insertions", o.submap_insertions, {2, 100000});
     o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});
+    o.tsdf_levels = map->optional<std::int32_t>("tsdf_levels", o.tsdf_levels, {1, 4});
+    const std::string update = map->optional<std::string>("tsdf_update", "projective");
+    if (update != "projective" && update != "euclidean") {
+      map->fail_at("tsdf_update", "unknown TSDF update " + quote(update) + " for " + map->describe("tsdf_update"),
+                   "projective or euclidean");
+    }
+    o.euclidean_update = update == "euclidean";
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("loop_closure")) {
@@ -662,6 +669,11 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     }
     l.global_search_after_rejections =
         map->optional<std::int32_t>("global_search_after_rejections", l.global_search_after_rejections, {0, 100000});
+    if (l.enabled && l.search_level >= profile.odometry.tsdf_levels) {
+      map->fail_at("search_level", map->describe("search_level") + " is not a level of the odometry's " +
+                                       std::to_string(profile.odometry.tsdf_levels) + "-level submaps",
+                   "a level below odometry.tsdf_levels");
+    }
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("dds")) {

@@ -236,6 +236,9 @@ class Mapper final : public drivers::XbusFrameSink {
     result_.sweep_poses.push_back({r.result.time, r.result.T_local_base});
     const std::size_t sweep = result_.sweep_poses.size() - 1;
     while (!imu_times_.empty() && imu_times_.front() <= r.result.time) {
+      if (const auto wheel_inertial = odometry_.pose_at(imu_times_.front())) {
+        result_.wheel_inertial_poses.push_back({imu_times_.front(), *wheel_inertial});
+      }
       if (const auto pose = odometry_.lidar_pose_at(imu_times_.front())) {
         result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
         imu_pose_sweep_.push_back(sweep);

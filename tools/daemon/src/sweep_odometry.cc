@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "cairn/drivers/velodyne/actuated_sweep_assembler.h"
+#include "cairn/estimation/so3.h"
 
 namespace cairn::daemon {
 namespace {
@@ -31,6 +32,9 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   o.lio.gravity_weight = profile.odometry.gravity_weight;
   o.lio.submaps.map.finest_max_range_m = profile.odometry.submap_fine_max_range_m;
   o.lio.submaps.insertions_per_submap = static_cast<std::size_t>(profile.odometry.submap_insertions);
+  o.lio.submaps.map.levels = profile.odometry.tsdf_levels;
+  o.lio.submaps.inserter.update_rule = profile.odometry.euclidean_update ? mapping::TsdfUpdateRule::kApproximateEuclidean
+                                                                         : mapping::TsdfUpdateRule::kProjective;
   o.wio.tracks.T_base_imu = imu.T_base_sensor;
   o.base_frame = profile.base_frame;
   return o;
@@ -70,7 +74,18 @@ Eigen::Vector3d lidar_origin_in_base(const SourceOptions& lidar) {
 }
 
 SweepOdometry::SweepOdometry(const SweepOdometryOptions& options)
-    : options_(options), wio_(options.wio), lio_(lio_options(options), [this](Time t) { return wio_.pose_at(t); }) {}
+    : options_(options), wio_(options.wio), lio_(lio_options(options), [this](Time t) { return odometry_pose_at(t); }) {}
+
+std::optional<Rigid3d> SweepOdometry::odometry_pose_at(Time time) const {
+  if (std::optional<Rigid3d> pose = wio_.pose_at(time)) return pose;
+  const std::optional<estimation::OdometryState> latest = wio_.latest();
+  if (!latest || time < latest->time) return std::nullopt;
+  const double dt = (time - latest->time).to_seconds();
+  if (dt > kOdometryExtrapolationS) return std::nullopt;
+  const Eigen::Quaterniond turn = estimation::so3::exp_quaternion(Eigen::Vector3d(latest->angular_velocity_base_rad_s * dt));
+  return Rigid3d(latest->T_odom_base.translation() + latest->linear_velocity_odom_m_s * dt,
+                 (latest->T_odom_base.rotation() * turn).normalized());
+}
 
 bool SweepOdometry::add_imu(const ImuSample& sample) { return wio_.add_imu(sample).ok(); }
 
@@ -123,6 +138,13 @@ std::size_t SweepOdometry::register_ready(bool force,
 void SweepOdometry::register_front(bool forced, const std::function<void(const RegisteredSweep&)>& on_registered) {
   PendingSweep s = std::move(pending_.front());
   pending_.pop_front();
+  if (!lio_.started() && !odometry_pose_at(s.end)) {
+    // The wheel-inertial odometry is not initialised yet (it needs a quiet IMU) or lags too far behind
+    // the sweep's end: nothing to place the first sweep with.
+    sweeps_before_odometry_.fetch_add(1, std::memory_order_relaxed);
+    spare_.push_back(std::move(s));
+    return;
+  }
   if (forced) sweeps_forced_.fetch_add(1, std::memory_order_relaxed);
   estimation::LidarSweepInput in;
   in.start_time = s.cloud.frame_time;
@@ -130,6 +152,10 @@ void SweepOdometry::register_front(bool forced, const std::function<void(const R
   in.points_in_base = s.cloud.positions();
   in.time_offsets_ns = s.cloud.time_offsets_ns();
   in.sensor_origin_in_base = s.sensor_origin;
+  if (options_.lio.submaps.inserter.update_rule == mapping::TsdfUpdateRule::kApproximateEuclidean) {
+    normal_estimator_.estimate(s.cloud.positions(), s.cloud.rings(), s.cloud.time_offsets_ns(), normals_);
+    in.normals_in_base = normals_;
+  }
   const Result<estimation::LidarOdometryResult> r = lio_.add_sweep(in);
   // Finished submaps reach the pose graph through r->inserted_into; the LIO's own list is not kept.
   (void)lio_.take_finished_submaps();
@@ -193,6 +219,7 @@ SweepOdometryStats SweepOdometry::stats() const {
   s.sweeps_registered = sweeps_registered_.load(std::memory_order_relaxed);
   s.sweeps_rejected = sweeps_rejected_.load(std::memory_order_relaxed);
   s.sweeps_forced = sweeps_forced_.load(std::memory_order_relaxed);
+  s.sweeps_before_odometry = sweeps_before_odometry_.load(std::memory_order_relaxed);
   s.solve_time_s = solve_time_s_.load(std::memory_order_relaxed);
   s.last_solve_time_s = last_solve_time_s_.load(std::memory_order_relaxed);
   return s;

@@ -97,12 +97,16 @@ class LidarInertialOdometry {
   explicit LidarInertialOdometry(const LidarInertialOdometryOptions& options, OdometryPoseFunction odometry = {});
   ~LidarInertialOdometry();
 
-  // Error for an empty sweep, mismatched spans, end_time <= start_time or a sweep ending before the
-  // previous one ended.
+  // Error for an empty sweep, mismatched spans, end_time <= start_time, a sweep ending before the
+  // previous one ended, or a first sweep in which the odometry (if given) has no pose yet. If the
+  // odometry's first pose falls inside the first sweep, the trajectory starts there and the points
+  // before it are left out.
   Result<LidarOdometryResult> add_sweep(const LidarSweepInput& sweep);
 
   // T_local_base at `time` within the kept trajectory (the last few sweeps); nullopt outside.
   std::optional<Rigid3d> pose_at(Time time) const;
+  // A sweep has been taken (the trajectory has begun).
+  bool started() const { return !trajectory_.empty(); }
 
   const mapping::ActiveSubmaps3d& submaps() const { return *submaps_; }
   // Submaps finished since the last call (for the pose graph and the constraint search).

@@ -20,6 +20,9 @@
 // Initialisation: gravity alignment from the first `init_static_duration_s` of IMU samples at rest
 // (IMU-only test of SteadyStateDetector): roll and pitch from the mean specific force, yaw = 0, the gyro
 // bias from the mean rate, the accelerometer bias 0; the base origin starts at the odometry origin.
+// The first velocity comes from the newest encoder sample if it is within encoder_max_gap_s (a robot
+// driving steadily on level ground has a quiet IMU too), and that state is at rest only if the encoders
+// stand as well; without fresh encoders the quiet IMU is taken as rest.
 // A window whose mean rate exceeds init_max_gyro_rate_rad_s does not count as rest: a robot switched on
 // while turning at a constant rate has a quiet gyro too, and taking that rate as bias would make the
 // estimate spin for ever.

@@ -197,6 +197,9 @@ struct OdometryOptions {
   double gravity_weight = 0;                // 1/rad, tilt against the wheel-inertial odometry's gravity; 0 = off
   double submap_fine_max_range_m = 0.0;     // the submaps' finest level takes beams up to this long; 0 = all
   int submap_insertions = 40;               // sweeps inserted into a submap before it finishes; 2..100000
+  // Ablations (issue 6 item 5), same data, configuration only:
+  int tsdf_levels = 2;                      // submap TSDF resolutions (3x apart); 1 = single resolution; 1..4
+  bool euclidean_update = false;            // tsdf_update: euclidean (along ring-scan normals) or projective
   double path_period_s = 1.0;               // rt/path at most this often; 0: off
 };
 

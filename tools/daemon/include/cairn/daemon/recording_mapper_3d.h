@@ -70,6 +70,9 @@ RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile&
 struct RecordingMapper3dResult {
   mapping::Trajectory3d sweep_poses;      // T_local_base at each sweep end
   mapping::Trajectory3d imu_rate_poses;   // T_local_base at IMU sample times once the WIO is initialised
+  // T_odom_base of the wheel-inertial odometry alone at the same times (with poses_at_imu_rate), the
+  // baseline the lidar-inertial odometry corrects.
+  mapping::Trajectory3d wheel_inertial_poses;
   std::size_t sweeps = 0;
   std::size_t registered_sweeps = 0;
   std::uint64_t lidar_packets = 0;

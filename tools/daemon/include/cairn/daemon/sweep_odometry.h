@@ -9,7 +9,9 @@
 // replay where the caller guarantees every earlier IMU sample was added).
 //
 // Registered sweeps come back motion-compensated: every point placed by the lidar-inertial trajectory
-// at its own time and expressed in the base frame at the sweep end.
+// at its own time and expressed in the base frame at the sweep end. A forced sweep may end after the
+// newest IMU sample; up to kOdometryExtrapolationS the wheel-inertial state's own twist carries the
+// prediction on (not the lidar trajectory's last segment: the robot may have just stopped).
 //
 // Threading: add_imu() and add_track_encoders() on one thread (the measurement thread), queue_sweep(),
 // register_ready() and lidar_pose_at() on another (the mapping thread); latest(), pose_at(),
@@ -37,6 +39,7 @@
 #include "cairn/estimation/lidar_inertial_odometry.h"
 #include "cairn/estimation/wheel_inertial_odometry.h"
 #include "cairn/mapping/slam3d/global_slam_3d.h"
+#include "cairn/mapping/tsdf3d/organized_scan_normals.h"
 
 namespace cairn::daemon {
 
@@ -74,6 +77,7 @@ struct SweepOdometryStats {
   std::uint64_t sweeps_queued = 0;
   std::uint64_t sweeps_registered = 0;   // LIO matched them (not the first, not too few valid points)
   std::uint64_t sweeps_rejected = 0;     // add_sweep() returned an error (e.g. out of order)
+  std::uint64_t sweeps_before_odometry = 0;  // dropped: ended before the wheel-inertial odometry's first pose
   std::uint64_t sweeps_forced = 0;       // registered before the IMU covered their end
   double solve_time_s = 0.0;             // sum of the LIO solve times
   double last_solve_time_s = 0.0;
@@ -93,7 +97,8 @@ class SweepOdometry {
   // assembler already gives in the base frame). A cloud with fewer than two distinct times is ignored.
   void queue_sweep(const PointCloud& cloud, const Rigid3d& T_base_sensor, const Eigen::Vector3d& sensor_origin_in_base);
   // Registers the queued sweeps that are ready (all of them with `force`), oldest first, calling
-  // `on_registered` for each. Returns how many were registered.
+  // `on_registered` for each. Returns how many left the queue (registered, rejected, or dropped before the
+  // odometry's first pose).
   std::size_t register_ready(bool force, const std::function<void(const RegisteredSweep&)>& on_registered);
   std::size_t pending() const { return pending_.size(); }
   // T_local_base from the lidar-inertial trajectory (the last few sweeps); nullopt outside it.
@@ -125,6 +130,10 @@ class SweepOdometry {
   void register_front(bool forced, const std::function<void(const RegisteredSweep&)>& on_registered);
   void compensate(const PendingSweep& sweep, const Rigid3d& T_local_end);
   void update_earliest_pending_end();
+  // The lidar odometry's odometry function: the wheel-inertial pose, carried on with the newest state's
+  // twist for at most kOdometryExtrapolationS past the newest IMU sample (a forced sweep ends there).
+  std::optional<Rigid3d> odometry_pose_at(Time time) const;
+  static constexpr double kOdometryExtrapolationS = 0.25;
 
   SweepOdometryOptions options_;
   estimation::WheelInertialOdometry wio_;
@@ -132,10 +141,13 @@ class SweepOdometry {
   std::deque<PendingSweep> pending_;
   std::vector<PendingSweep> spare_;  // recycled clouds: no allocation per sweep after warm-up
   PointCloud compensated_;
+  mapping::RingScanNormalEstimator normal_estimator_;  // Euclidean update only
+  std::vector<Eigen::Vector3d> normals_;
   std::atomic<std::int64_t> earliest_pending_end_ns_{kNothingPending};
   mutable std::mutex registered_mutex_;  // only for wait_until_registered_through()
   mutable std::condition_variable registered_cv_;
-  std::atomic<std::uint64_t> sweeps_queued_{0}, sweeps_registered_{0}, sweeps_rejected_{0}, sweeps_forced_{0};
+  std::atomic<std::uint64_t> sweeps_queued_{0}, sweeps_registered_{0}, sweeps_rejected_{0}, sweeps_forced_{0},
+      sweeps_before_odometry_{0};
   std::atomic<double> solve_time_s_{0.0}, last_solve_time_s_{0.0};
 };
 

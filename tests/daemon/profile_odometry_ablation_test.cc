@@ -1,0 +1,62 @@
+// The profile's odometry ablation keys (issue 6 item 5): tsdf_levels (multi- vs single resolution) and
+// tsdf_update (projective vs Euclidean), their defaults, errors, and what cairnd and `cairn map` build
+// from them (sweep_odometry_options).
+
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "cairn/daemon/profile.h"
+#include "cairn/daemon/sweep_odometry.h"
+#include "../support/test_profile.h"
+
+namespace cairn::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path write_profile(const std::string& name, const std::string& sections) {
+  return cairn::testing::write_test_profile("cairn_profile_odometry_ablation", name,
+                                            cairn::testing::imu_only_profile(sections));
+}
+
+std::string error_of(const fs::path& path) { return cairn::testing::profile_load_error(path); }
+
+TEST(ProfileOdometryAblation, DefaultsAreTwoLevelsAndTheProjectiveUpdate) {
+  const RobotProfile p = load_robot_profile(write_profile("default", ""));
+  const SweepOdometryOptions o = sweep_odometry_options(p, p.sources.front());
+  EXPECT_EQ(o.lio.submaps.map.levels, 2);
+  EXPECT_EQ(o.lio.submaps.inserter.update_rule, mapping::TsdfUpdateRule::kProjective);
+}
+
+TEST(ProfileOdometryAblation, KeysBecomeTheSubmapLevelsAndUpdateRule) {
+  const RobotProfile p =
+      load_robot_profile(write_profile("keys", "odometry:\n  tsdf_levels: 1\n  tsdf_update: euclidean\n"));
+  const SweepOdometryOptions o = sweep_odometry_options(p, p.sources.front());
+  EXPECT_EQ(o.lio.submaps.map.levels, 1);
+  EXPECT_EQ(o.lio.submaps.inserter.update_rule, mapping::TsdfUpdateRule::kApproximateEuclidean);
+}
+
+TEST(ProfileOdometryAblation, BadValuesNameTheKey) {
+  for (const char* value : {"0", "5"}) {
+    const std::string e = error_of(write_profile("levels", std::string("odometry:\n  tsdf_levels: ") + value + "\n"));
+    EXPECT_NE(e.find("tsdf_levels"), std::string::npos) << value << ": " << e;
+  }
+  const std::string e = error_of(write_profile("update", "odometry:\n  tsdf_update: signed\n"));
+  EXPECT_NE(e.find("tsdf_update"), std::string::npos) << e;
+  EXPECT_NE(e.find("projective or euclidean"), std::string::npos) << e;
+}
+
+TEST(ProfileOdometryAblation, LoopClosureNeedsItsSearchLevelInTheSubmaps) {
+  // The loop-closure search runs on level 1 by default: a single-resolution odometry has none.
+  const std::string e =
+      error_of(write_profile("search", "odometry:\n  tsdf_levels: 1\nloop_closure:\n  enabled: true\n"));
+  EXPECT_NE(e.find("search_level"), std::string::npos) << e;
+  EXPECT_EQ(error_of(write_profile("search0", "odometry:\n  tsdf_levels: 1\nloop_closure:\n  enabled: true\n"
+                                              "  search_level: 0\n")),
+            "");
+}
+
+}  // namespace
+}  // namespace cairn::daemon
