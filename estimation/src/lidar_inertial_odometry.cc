@@ -8,6 +8,7 @@
 #include <ceres/ceres.h>
 
 #include "cairn/estimation/so3.h"
+#include "cairn/mapping/probability3d/probability_differentiable_sample.h"
 #include "cairn/mapping/tsdf3d/tsdf_differentiable_sample.h"
 
 namespace cairn::estimation {
@@ -44,9 +45,37 @@ Pose3<T> pose_from(const T* translation, const T* rotation) {
   return p;
 }
 
-// The TSDF value of a point placed at its own time between control points a and b, in the submap.
+// A point's residuals in the submap: its TSDF value (0 where no level is valid) ...
+struct TsdfResidual {
+  static constexpr int kResiduals = 1;
+  const mapping::MultiResolutionTsdf3d* map;
+  template <typename T>
+  void operator()(const Eigen::Matrix<T, 3, 1>& in_submap, T* residual) const {
+    if (!mapping::sample_tsdf(*map, in_submap, residual[0])) residual[0] = T(0.0);
+  }
+};
+
+// ... or the probability ablation's (1 - P) on the two finest levels, each times its voxel size.
+struct ProbabilityResidual {
+  static constexpr int kResiduals = 2;
+  std::span<const mapping::ProbabilityGrid3d> grids;
+  template <typename T>
+  void operator()(const Eigen::Matrix<T, 3, 1>& in_submap, T* residual) const {
+    for (int level = 0; level < kResiduals; ++level) {
+      if (static_cast<std::size_t>(level) >= grids.size()) {
+        residual[level] = T(0.0);
+        continue;
+      }
+      const mapping::ProbabilityGrid3d& grid = grids[static_cast<std::size_t>(level)];
+      residual[level] = T(grid.resolution_m()) * (T(1.0) - mapping::sample_probability(grid, in_submap));
+    }
+  }
+};
+
+// The residuals of a point placed at its own time between control points a and b, in the submap.
+template <typename Residual>
 struct ContinuousPointCost {
-  const mapping::MultiResolutionTsdf3d& map;
+  Residual map;
   Eigen::Vector3d point_in_base;
   double alpha;
   Eigen::Quaterniond q_submap_local;
@@ -57,14 +86,15 @@ struct ContinuousPointCost {
     const Pose3<T> pose = interpolate(T(alpha), pose_from(ta, qa), pose_from(tb, qb));
     const Eigen::Matrix<T, 3, 1> local = pose * point_in_base.cast<T>();
     const Eigen::Matrix<T, 3, 1> in_submap = q_submap_local.cast<T>() * local + t_submap_local.cast<T>();
-    if (!mapping::sample_tsdf(map, in_submap, residual[0])) residual[0] = T(0.0);
+    map(in_submap, residual);
     return true;
   }
 };
 
-// The TSDF value of a de-skewed point moved rigidly by one pose (discrete ablation).
+// The residuals of a de-skewed point moved rigidly by one pose (discrete ablation).
+template <typename Residual>
 struct RigidPointCost {
-  const mapping::MultiResolutionTsdf3d& map;
+  Residual map;
   Eigen::Vector3d point_in_end_frame;
   Eigen::Quaterniond q_submap_local;
   Eigen::Vector3d t_submap_local;
@@ -73,10 +103,24 @@ struct RigidPointCost {
   bool operator()(const T* t, const T* q, T* residual) const {
     const Eigen::Matrix<T, 3, 1> local = pose_from(t, q) * point_in_end_frame.cast<T>();
     const Eigen::Matrix<T, 3, 1> in_submap = q_submap_local.cast<T>() * local + t_submap_local.cast<T>();
-    if (!mapping::sample_tsdf(map, in_submap, residual[0])) residual[0] = T(0.0);
+    map(in_submap, residual);
     return true;
   }
 };
+
+template <typename Residual>
+ceres::CostFunction* continuous_point_cost(const Residual& r, const Eigen::Vector3d& point, double alpha,
+                                           const Eigen::Quaterniond& q_sl, const Eigen::Vector3d& t_sl) {
+  return new ceres::AutoDiffCostFunction<ContinuousPointCost<Residual>, Residual::kResiduals, 3, 4, 3, 4>(
+      new ContinuousPointCost<Residual>{r, point, alpha, q_sl, t_sl});
+}
+
+template <typename Residual>
+ceres::CostFunction* rigid_point_cost(const Residual& r, const Eigen::Vector3d& point, const Eigen::Quaterniond& q_sl,
+                                      const Eigen::Vector3d& t_sl) {
+  return new ceres::AutoDiffCostFunction<RigidPointCost<Residual>, Residual::kResiduals, 3, 4>(
+      new RigidPointCost<Residual>{r, point, q_sl, t_sl});
+}
 
 // Eq. 5.12's odometry term: r = [p, Log R] of T_b^-1 T_a dT, weighted.
 struct RelativePoseCost {
@@ -162,7 +206,9 @@ LidarInertialOdometry::LidarInertialOdometry(const LidarInertialOdometryOptions&
         "LidarInertialOdometry: control_points_per_sweep, max_iterations, max_registration_points and "
         "num_threads must be >= 1; weights, voxel sizes, ranges and fractions >= 0");
   }
-  submaps_ = std::make_unique<mapping::ActiveSubmaps3d>(options.submaps);
+  mapping::Submap3dOptions submaps = options.submaps;
+  submaps.probability_grids = submaps.probability_grids || options.probability_matching;
+  submaps_ = std::make_unique<mapping::ActiveSubmaps3d>(submaps);
 }
 
 LidarInertialOdometry::~LidarInertialOdometry() = default;
@@ -350,9 +396,12 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
                                static_cast<double>((control[segment + 1].time - control[segment].time).ns());
           PoseParameters& a = parameters[segment - fixed_index];
           PoseParameters& b = parameters[segment + 1 - fixed_index];
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ContinuousPointCost, 1, 3, 4, 3, 4>(
-                                       new ContinuousPointCost{map, sweep.points_in_base[i].cast<double>(), alpha, q_sl, t_sl}),
-                                   loss(), a.translation, a.rotation, b.translation, b.rotation);
+          const Eigen::Vector3d point = sweep.points_in_base[i].cast<double>();
+          ceres::CostFunction* cost =
+              options_.probability_matching
+                  ? continuous_point_cost(ProbabilityResidual{matching->probability_grids()}, point, alpha, q_sl, t_sl)
+                  : continuous_point_cost(TsdfResidual{&map}, point, alpha, q_sl, t_sl);
+          problem.AddResidualBlock(cost, loss(), a.translation, a.rotation, b.translation, b.rotation);
         }
         for (std::size_t j = 0; j + 1 < parameters.size(); ++j) {
           // Predicted relative motion = odometry's (or the constant-velocity model's).
@@ -380,9 +429,11 @@ Result<LidarOdometryResult> LidarInertialOdometry::add_sweep(const LidarSweepInp
           if (!pose) continue;
           const Rigid3d at = to_rigid(*pose);
           const Eigen::Vector3d deskewed = end_inverse * (at * Eigen::Vector3d(sweep.points_in_base[i].cast<double>()));
-          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RigidPointCost, 1, 3, 4>(
-                                       new RigidPointCost{map, deskewed, q_sl, t_sl}),
-                                   loss(), parameters[1].translation, parameters[1].rotation);
+          ceres::CostFunction* cost =
+              options_.probability_matching
+                  ? rigid_point_cost(ProbabilityResidual{matching->probability_grids()}, deskewed, q_sl, t_sl)
+                  : rigid_point_cost(TsdfResidual{&map}, deskewed, q_sl, t_sl);
+          problem.AddResidualBlock(cost, loss(), parameters[1].translation, parameters[1].rotation);
         }
         const Rigid3d delta = to_rigid(control[fixed_index].pose).inverse() * predicted_end;
         problem.AddResidualBlock(new ceres::AutoDiffCostFunction<RelativePoseCost, 6, 3, 4, 3, 4>(new RelativePoseCost{

@@ -1,5 +1,5 @@
-// The profile's odometry ablation keys (issue 6 item 5): tsdf_levels (multi- vs single resolution) and
-// tsdf_update (projective vs Euclidean), their defaults, errors, and what cairnd and `cairn map` build
+// The profile's odometry ablation keys (issue 6 item 5): tsdf_levels (multi- vs single resolution),
+// tsdf_update (projective vs Euclidean) and matching (TSDF vs probability grids), their defaults, errors, and what cairnd and `cairn map` build
 // from them (sweep_odometry_options).
 
 #include <filesystem>
@@ -28,12 +28,14 @@ TEST(ProfileOdometryAblation, DefaultsAreTwoLevelsAndTheProjectiveUpdate) {
   const SweepOdometryOptions o = sweep_odometry_options(p, p.sources.front());
   EXPECT_EQ(o.lio.submaps.map.levels, 2);
   EXPECT_EQ(o.lio.submaps.inserter.update_rule, mapping::TsdfUpdateRule::kProjective);
+  EXPECT_FALSE(o.lio.probability_matching);
 }
 
 TEST(ProfileOdometryAblation, KeysBecomeTheSubmapLevelsAndUpdateRule) {
   const RobotProfile p =
-      load_robot_profile(write_profile("keys", "odometry:\n  tsdf_levels: 1\n  tsdf_update: euclidean\n"));
+      load_robot_profile(write_profile("keys", "odometry:\n  tsdf_levels: 1\n  tsdf_update: euclidean\n  matching: probability\n"));
   const SweepOdometryOptions o = sweep_odometry_options(p, p.sources.front());
+  EXPECT_TRUE(o.lio.probability_matching);
   EXPECT_EQ(o.lio.submaps.map.levels, 1);
   EXPECT_EQ(o.lio.submaps.inserter.update_rule, mapping::TsdfUpdateRule::kApproximateEuclidean);
 }
@@ -46,6 +48,9 @@ TEST(ProfileOdometryAblation, BadValuesNameTheKey) {
   const std::string e = error_of(write_profile("update", "odometry:\n  tsdf_update: signed\n"));
   EXPECT_NE(e.find("tsdf_update"), std::string::npos) << e;
   EXPECT_NE(e.find("projective or euclidean"), std::string::npos) << e;
+  const std::string m = error_of(write_profile("matching", "odometry:\n  matching: occupancy\n"));
+  EXPECT_NE(m.find("matching"), std::string::npos) << m;
+  EXPECT_NE(m.find("tsdf or probability"), std::string::npos) << m;
 }
 
 TEST(ProfileOdometryAblation, LoopClosureNeedsItsSearchLevelInTheSubmaps) {

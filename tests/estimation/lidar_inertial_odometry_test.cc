@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
 
@@ -177,6 +178,24 @@ TEST(LidarInertialOdometry, DiscreteAblationRegistersOnTheSameData) {
   EXPECT_EQ(d.registered, kSweeps - 1);
   EXPECT_LT(d.max_translation_error_m, 0.03);
   EXPECT_LT(d.final_rotation_error_deg, 0.5);
+}
+
+TEST(LidarInertialOdometry, ProbabilityGridAblationRegistersOnTheSameData) {
+  // Cartographer's matching (occupancy probabilities, residual 1 - P) instead of the TSDF: it registers
+  // every sweep and corrects the odometry's heading drift, but its translation is only good to about
+  // half a voxel (1 - P is lowest at the centres of hit voxels, not on the surface).
+  constexpr int kSweeps = 10;
+  LidarInertialOdometryOptions probability = test_options();
+  probability.probability_matching = true;
+  const RunResult p = run(probability, kSweeps);
+  const MotionError odometry = motion_error(odometry_at(sweep_end(0)), odometry_at(sweep_end(kSweeps - 1)),
+                                            truth_at(sweep_end(0)), truth_at(sweep_end(kSweeps - 1)));
+  EXPECT_EQ(p.registered, kSweeps - 1);
+  EXPECT_LT(p.max_translation_error_m, 0.1);
+  EXPECT_LT(p.final_rotation_error_deg, 0.5 * odometry.rotation_deg);
+  std::printf("probability ablation: final %.4f m %.3f deg, max %.4f m; odometry %.4f m %.3f deg\n",
+              p.final_translation_error_m, p.final_rotation_error_deg, p.max_translation_error_m,
+              odometry.translation_m, odometry.rotation_deg);
 }
 
 // Between control points pose_at() follows the odometry's motion (anchored at both points), so the

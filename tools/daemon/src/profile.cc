@@ -632,6 +632,12 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
                    "projective or euclidean");
     }
     o.euclidean_update = update == "euclidean";
+    const std::string matching = map->optional<std::string>("matching", "tsdf");
+    if (matching != "tsdf" && matching != "probability") {
+      map->fail_at("matching", "unknown matching map " + quote(matching) + " for " + map->describe("matching"),
+                   "tsdf or probability");
+    }
+    o.probability_matching = matching == "probability";
   }
 
   if (std::optional<ConfigMap> map = root.optional_map("loop_closure")) {

@@ -17,7 +17,11 @@
 //
 // The first control point of a sweep is the previous sweep's last one, held fixed, so the trajectory
 // is continuous. Ablation: `continuous_time = false` registers one pose per sweep instead (points
-// de-skewed by the odometry prediction, then moved rigidly) — the discrete baseline.
+// de-skewed by the odometry prediction, then moved rigidly) — the discrete baseline. Ablation
+// `probability_matching`: the point residuals come from occupancy probability grids built beside the
+// TSDF, as Cartographer's 3D matcher does ((1 - P), trilinear here where Cartographer interpolates
+// tricubically), on the two finest levels, each times its voxel size so that a voxel of misalignment
+// weighs about what it does in the TSDF; the valid-point gate and the maps handed on stay the TSDF's.
 //
 // Frames: "local" is the odometry map frame of this estimator (the pose graph later corrects it);
 // base is the robot body. The odometry function returns T_odom_base(t) of the wheel-inertial
@@ -44,6 +48,9 @@ namespace cairn::estimation {
 
 struct LidarInertialOdometryOptions {
   bool continuous_time = true;                 // false: one pose per sweep (discrete ablation)
+  // Ablation: register against occupancy probability grids kept beside the TSDF (Cartographer's
+  // residual (1 - P) on its two finest levels, each scaled by its voxel size) instead of the TSDF.
+  bool probability_matching = false;
   int control_points_per_sweep = 2;            // free control points per sweep (continuous mode), >= 1
   // pose_at() between control points follows the odometry's motion, anchored at both (true), or
   // interpolates linearly between them (false).

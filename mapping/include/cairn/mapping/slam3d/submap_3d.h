@@ -7,10 +7,12 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include <Eigen/Core>
 
 #include "cairn/core/transform.h"
+#include "cairn/mapping/probability3d/probability_range_inserter_3d.h"
 #include "cairn/mapping/tsdf3d/multi_resolution_tsdf_3d.h"
 #include "cairn/mapping/tsdf3d/tsdf_range_inserter_3d.h"
 
@@ -20,6 +22,10 @@ struct Submap3dOptions {
   MultiResolutionTsdf3dOptions map;
   TsdfRangeInserter3dOptions inserter;
   std::size_t insertions_per_submap = 40;
+  // Also keep occupancy probability grids at the TSDF's resolutions (the matching ablation: the
+  // odometry registers against them instead; everything else still uses the TSDF).
+  bool probability_grids = false;
+  ProbabilityRangeInserter3dOptions probability_inserter;
 };
 
 class Submap3d {
@@ -29,6 +35,8 @@ class Submap3d {
 
   const Rigid3d& T_local_submap() const { return T_local_submap_; }
   const MultiResolutionTsdf3d& map() const { return map_; }
+  // The probability grids, finest first (one per TSDF level); empty unless probability_grids.
+  std::span<const ProbabilityGrid3d> probability_grids() const { return probability_; }
   std::size_t insertion_count() const { return insertions_; }
   bool finished() const { return insertions_ >= insertions_per_submap_; }
 
@@ -44,6 +52,8 @@ class Submap3d {
   std::size_t insertions_per_submap_;
   TsdfRangeInserter3d inserter_;
   MultiResolutionTsdf3d map_;
+  ProbabilityRangeInserter3d probability_inserter_;
+  std::vector<ProbabilityGrid3d> probability_;
   std::size_t insertions_ = 0;
   // Scratch buffers reused across insertions (no allocation once warm).
   std::vector<Eigen::Vector3d> ends_;

@@ -97,10 +97,11 @@ class TsdfGrid3d {
   }
   static Eigen::Vector3i block_of(const Eigen::Vector3i& voxel_index);
   static int local_offset(const Eigen::Vector3i& voxel_index, const Eigen::Vector3i& block);
-
- private:
+  // Hash key of a block coordinate and back (shared with ProbabilityGrid3d's blocks).
   static std::uint64_t block_key(const Eigen::Vector3i& block);
   static Eigen::Vector3i block_coordinate(std::uint64_t key);
+
+ private:
 
   double resolution_m_;
   double truncation_distance_m_;

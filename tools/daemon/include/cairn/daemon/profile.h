@@ -200,6 +200,7 @@ struct OdometryOptions {
   // Ablations (issue 6 item 5), same data, configuration only:
   int tsdf_levels = 2;                      // submap TSDF resolutions (3x apart); 1 = single resolution; 1..4
   bool euclidean_update = false;            // tsdf_update: euclidean (along ring-scan normals) or projective
+  bool probability_matching = false;        // matching: probability (occupancy grids, Cartographer's residual) or tsdf
   double path_period_s = 1.0;               // rt/path at most this often; 0: off
 };
 
