@@ -40,6 +40,25 @@ TEST(ProfileOdometryAblation, KeysBecomeTheSubmapLevelsAndUpdateRule) {
   EXPECT_EQ(o.lio.submaps.inserter.update_rule, mapping::TsdfUpdateRule::kApproximateEuclidean);
 }
 
+TEST(ProfileOdometryAblation, SubsamplingKeysBecomeTheLidarOdometrysOptions) {
+  const RobotProfile p = load_robot_profile(write_profile(
+      "subsampling", "odometry:\n  registration_voxel_m: 0.3\n  max_registration_points: 1500\n"
+                     "  insertion_voxel_m: 0.15\n  max_iterations: 6\n"));
+  const SweepOdometryOptions o = sweep_odometry_options(p, p.sources.front());
+  EXPECT_DOUBLE_EQ(o.lio.registration_voxel_m, 0.3);
+  EXPECT_EQ(o.lio.max_registration_points, 1500U);
+  EXPECT_DOUBLE_EQ(o.lio.insertion_voxel_m, 0.15);
+  EXPECT_EQ(o.lio.max_iterations, 6);
+  const SweepOdometryOptions d = sweep_odometry_options(load_robot_profile(write_profile("defaults", "")), p.sources.front());
+  const estimation::LidarInertialOdometryOptions built_in;
+  EXPECT_DOUBLE_EQ(d.lio.registration_voxel_m, built_in.registration_voxel_m);
+  EXPECT_EQ(d.lio.max_registration_points, built_in.max_registration_points);
+  EXPECT_DOUBLE_EQ(d.lio.insertion_voxel_m, built_in.insertion_voxel_m);
+  EXPECT_EQ(d.lio.max_iterations, built_in.max_iterations);
+  EXPECT_NE(error_of(write_profile("few", "odometry:\n  max_registration_points: 10\n")).find("max_registration_points"),
+            std::string::npos);
+}
+
 TEST(ProfileOdometryAblation, BadValuesNameTheKey) {
   for (const char* value : {"0", "5"}) {
     const std::string e = error_of(write_profile("levels", std::string("odometry:\n  tsdf_levels: ") + value + "\n"));

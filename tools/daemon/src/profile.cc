@@ -626,6 +626,11 @@ RobotProfile load_robot_profile(const std::filesystem::path& path) {
     o.submap_insertions = map->optional<std::int32_t>("submap_insertions", o.submap_insertions, {2, 100000});
     o.path_period_s = map->optional<double>("path_period_s", o.path_period_s, {0.0, 3600.0});
     o.tsdf_levels = map->optional<std::int32_t>("tsdf_levels", o.tsdf_levels, {1, 4});
+    o.registration_voxel_m = map->optional<double>("registration_voxel_m", o.registration_voxel_m, {0.0, 10.0});
+    o.max_registration_points =
+        map->optional<std::int32_t>("max_registration_points", o.max_registration_points, {100, 1000000});
+    o.insertion_voxel_m = map->optional<double>("insertion_voxel_m", o.insertion_voxel_m, {0.0, 10.0});
+    o.max_iterations = map->optional<std::int32_t>("max_iterations", o.max_iterations, {1, 1000});
     const std::string update = map->optional<std::string>("tsdf_update", "projective");
     if (update != "projective" && update != "euclidean") {
       map->fail_at("tsdf_update", "unknown TSDF update " + quote(update) + " for " + map->describe("tsdf_update"),

@@ -33,6 +33,10 @@ SweepOdometryOptions sweep_odometry_options(const RobotProfile& profile, const S
   o.lio.submaps.map.finest_max_range_m = profile.odometry.submap_fine_max_range_m;
   o.lio.submaps.insertions_per_submap = static_cast<std::size_t>(profile.odometry.submap_insertions);
   o.lio.submaps.map.levels = profile.odometry.tsdf_levels;
+  o.lio.registration_voxel_m = profile.odometry.registration_voxel_m;
+  o.lio.max_registration_points = static_cast<std::size_t>(profile.odometry.max_registration_points);
+  o.lio.insertion_voxel_m = profile.odometry.insertion_voxel_m;
+  o.lio.max_iterations = profile.odometry.max_iterations;
   o.lio.probability_matching = profile.odometry.probability_matching;
   o.lio.submaps.inserter.update_rule = profile.odometry.euclidean_update ? mapping::TsdfUpdateRule::kApproximateEuclidean
                                                                          : mapping::TsdfUpdateRule::kProjective;

@@ -197,6 +197,11 @@ struct OdometryOptions {
   double gravity_weight = 0;                // 1/rad, tilt against the wheel-inertial odometry's gravity; 0 = off
   double submap_fine_max_range_m = 0.0;     // the submaps' finest level takes beams up to this long; 0 = all
   int submap_insertions = 40;               // sweeps inserted into a submap before it finishes; 2..100000
+  // How much of each sweep the lidar odometry uses (LidarInertialOdometryOptions).
+  double registration_voxel_m = 0.2;        // voxel filter of the registration points; 0..10
+  int max_registration_points = 3000;       // then every k-th; 100..1000000
+  double insertion_voxel_m = 0.05;          // voxel filter before insertion; 0 = every point; 0..10
+  int max_iterations = 12;                  // Levenberg-Marquardt iterations per sweep; 1..1000
   // Ablations (issue 6 item 5), same data, configuration only:
   int tsdf_levels = 2;                      // submap TSDF resolutions (3x apart); 1 = single resolution; 1..4
   bool euclidean_update = false;            // tsdf_update: euclidean (along ring-scan normals) or projective
