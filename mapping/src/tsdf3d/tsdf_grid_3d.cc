@@ -6,8 +6,6 @@
 namespace cairn::mapping {
 namespace {
 
-constexpr int kShift = 3;  // log2(kBlockEdgeVoxels)
-static_assert((1 << kShift) == TsdfGrid3d::kBlockEdgeVoxels);
 constexpr std::uint64_t kCoordinateMask = (1ULL << 21U) - 1U;
 
 }  // namespace
@@ -25,20 +23,6 @@ TsdfGrid3d::TsdfGrid3d(const TsdfGrid3dOptions& options)
 Eigen::Vector3i TsdfGrid3d::voxel_index(const Eigen::Vector3d& p) const {
   return {static_cast<int>(std::floor(p.x() / resolution_m_)), static_cast<int>(std::floor(p.y() / resolution_m_)),
           static_cast<int>(std::floor(p.z() / resolution_m_))};
-}
-
-Eigen::Vector3d TsdfGrid3d::voxel_center(const Eigen::Vector3i& index) const {
-  return (index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_m_;
-}
-
-Eigen::Vector3i TsdfGrid3d::block_of(const Eigen::Vector3i& v) {
-  // Arithmetic shift floors for negative indices (C++20 defines >> on negative values).
-  return {v.x() >> kShift, v.y() >> kShift, v.z() >> kShift};
-}
-
-int TsdfGrid3d::local_offset(const Eigen::Vector3i& v, const Eigen::Vector3i& block) {
-  const Eigen::Vector3i l = v - block * kBlockEdgeVoxels;
-  return (l.z() * kBlockEdgeVoxels + l.y()) * kBlockEdgeVoxels + l.x();
 }
 
 std::uint64_t TsdfGrid3d::block_key(const Eigen::Vector3i& b) {

@@ -37,6 +37,7 @@ struct TsdfSample3d {
 class TsdfGrid3d {
  public:
   static constexpr int kBlockEdgeVoxels = 8;
+  static constexpr int kBlockShift = 3;  // log2(kBlockEdgeVoxels)
   static constexpr int kBlockVoxels = kBlockEdgeVoxels * kBlockEdgeVoxels * kBlockEdgeVoxels;
 
   struct Block {
@@ -50,7 +51,10 @@ class TsdfGrid3d {
   double truncation_distance_m() const { return truncation_distance_m_; }
 
   Eigen::Vector3i voxel_index(const Eigen::Vector3d& point_in_map) const;
-  Eigen::Vector3d voxel_center(const Eigen::Vector3i& index) const;
+  // Inline: the inserters call it for every voxel a ray crosses.
+  Eigen::Vector3d voxel_center(const Eigen::Vector3i& index) const {
+    return (index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_m_;
+  }
 
   // Null if the voxel's block was never allocated; an allocated voxel may still be unknown (weight 0).
   const TsdfVoxel* find(const Eigen::Vector3i& index) const;
@@ -95,8 +99,14 @@ class TsdfGrid3d {
   void for_each_block(Visitor&& visit) const {
     for (const auto& [key, block] : blocks_) visit(block_coordinate(key), *block);
   }
-  static Eigen::Vector3i block_of(const Eigen::Vector3i& voxel_index);
-  static int local_offset(const Eigen::Vector3i& voxel_index, const Eigen::Vector3i& block);
+  static Eigen::Vector3i block_of(const Eigen::Vector3i& v) {
+    // Arithmetic shift floors for negative indices (C++20 defines >> on negative values).
+    return {v.x() >> kBlockShift, v.y() >> kBlockShift, v.z() >> kBlockShift};
+  }
+  static int local_offset(const Eigen::Vector3i& v, const Eigen::Vector3i& block) {
+    const Eigen::Vector3i l = v - block * kBlockEdgeVoxels;
+    return (l.z() * kBlockEdgeVoxels + l.y()) * kBlockEdgeVoxels + l.x();
+  }
   // Hash key of a block coordinate and back (shared with ProbabilityGrid3d's blocks).
   static std::uint64_t block_key(const Eigen::Vector3i& block);
   static Eigen::Vector3i block_coordinate(std::uint64_t key);
