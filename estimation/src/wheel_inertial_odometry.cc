@@ -238,13 +238,12 @@ void WheelInertialOdometry::try_initialise(Time time) {
     k.at_rest = true;
   }
   w.prior = Window::Prior{k.time, k.p, k.q, k.v, k.b};
-  const bool k_at_rest = k.at_rest;
-  w.keyframes.push_back(std::move(k));
-  w.next_keyframe_time = time + Duration::seconds(1.0 / options_.keyframe_rate_hz);
   ++stats_.keyframes;
-  if (k_at_rest) {
+  if (k.at_rest) {
     ++stats_.rest_keyframes;
   }
+  w.keyframes.push_back(std::move(k));
+  w.next_keyframe_time = time + Duration::seconds(1.0 / options_.keyframe_rate_hz);
   stats_.initialised = true;
 }
 

@@ -77,6 +77,7 @@ int run_map_3d(const Map3dArguments& a) {
   options.discrete = options.discrete || a.discrete;  // --discrete, or the profile's continuous_time: false
   options.duration_limit_s = a.duration_s;
   options.poses_at_imu_rate = !a.sweep_poses_only;
+  options.wheel_inertial_poses = a.wheel_inertial_trajectory.has_value();
   if (a.map_dir) options.map_dir = *a.map_dir;
   const bool wants_global_slam = a.loop_closure || a.save_state || a.load_state;
   if (wants_global_slam && !options.loop_closure) options.loop_closure = daemon::global_slam_3d_options(profile.loop_closure);

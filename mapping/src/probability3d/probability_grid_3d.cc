@@ -17,8 +17,7 @@ ProbabilityGrid3d::ProbabilityGrid3d(double resolution_m) : resolution_m_(resolu
 }
 
 Eigen::Vector3i ProbabilityGrid3d::voxel_index(const Eigen::Vector3d& p) const {
-  return {static_cast<int>(std::floor(p.x() / resolution_m_)), static_cast<int>(std::floor(p.y() / resolution_m_)),
-          static_cast<int>(std::floor(p.z() / resolution_m_))};
+  return TsdfGrid3d::voxel_index(p, resolution_m_);
 }
 
 const ProbabilityGrid3d::Voxel* ProbabilityGrid3d::find(const Eigen::Vector3i& index) const {

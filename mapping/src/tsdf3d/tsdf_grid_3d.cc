@@ -20,11 +20,6 @@ TsdfGrid3d::TsdfGrid3d(const TsdfGrid3dOptions& options)
   }
 }
 
-Eigen::Vector3i TsdfGrid3d::voxel_index(const Eigen::Vector3d& p) const {
-  return {static_cast<int>(std::floor(p.x() / resolution_m_)), static_cast<int>(std::floor(p.y() / resolution_m_)),
-          static_cast<int>(std::floor(p.z() / resolution_m_))};
-}
-
 std::uint64_t TsdfGrid3d::block_key(const Eigen::Vector3i& b) {
   return ((static_cast<std::uint64_t>(static_cast<std::uint32_t>(b.x())) & kCoordinateMask) << 42U) |
          ((static_cast<std::uint64_t>(static_cast<std::uint32_t>(b.y())) & kCoordinateMask) << 21U) |

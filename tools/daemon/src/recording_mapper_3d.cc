@@ -209,7 +209,9 @@ class Mapper final : public drivers::XbusFrameSink {
     if (odometry_.add_imu(*sample)) {
       ++result_.imu_samples;
       // Poses only once the WIO is initialised: before, neither estimator knows the motion.
-      if (options_.poses_at_imu_rate && odometry_.latest()) imu_times_.push_back(sample->receive_time);
+      if ((options_.poses_at_imu_rate || options_.wheel_inertial_poses) && odometry_.latest()) {
+        imu_times_.push_back(sample->receive_time);
+      }
     }
   }
   void on_rejection(const drivers::XbusRejection&) override { ++result_.decode_errors; }
@@ -236,12 +238,16 @@ class Mapper final : public drivers::XbusFrameSink {
     result_.sweep_poses.push_back({r.result.time, r.result.T_local_base});
     const std::size_t sweep = result_.sweep_poses.size() - 1;
     while (!imu_times_.empty() && imu_times_.front() <= r.result.time) {
-      if (const auto wheel_inertial = odometry_.pose_at(imu_times_.front())) {
-        result_.wheel_inertial_poses.push_back({imu_times_.front(), *wheel_inertial});
+      if (options_.wheel_inertial_poses) {
+        if (const auto wheel_inertial = odometry_.pose_at(imu_times_.front())) {
+          result_.wheel_inertial_poses.push_back({imu_times_.front(), *wheel_inertial});
+        }
       }
-      if (const auto pose = odometry_.lidar_pose_at(imu_times_.front())) {
-        result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
-        imu_pose_sweep_.push_back(sweep);
+      if (options_.poses_at_imu_rate) {
+        if (const auto pose = odometry_.lidar_pose_at(imu_times_.front())) {
+          result_.imu_rate_poses.push_back({imu_times_.front(), *pose});
+          imu_pose_sweep_.push_back(sweep);
+        }
       }
       imu_times_.pop_front();
     }

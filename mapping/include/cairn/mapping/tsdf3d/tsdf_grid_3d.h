@@ -8,6 +8,7 @@
 // centre. Block coordinates must fit in 21 signed bits (+-1M blocks, i.e. +-400 km at 5 cm voxels).
 // Not thread-safe: one writer, or any number of readers while nobody writes.
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -50,7 +51,12 @@ class TsdfGrid3d {
   double resolution_m() const { return resolution_m_; }
   double truncation_distance_m() const { return truncation_distance_m_; }
 
-  Eigen::Vector3i voxel_index(const Eigen::Vector3d& point_in_map) const;
+  Eigen::Vector3i voxel_index(const Eigen::Vector3d& point_in_map) const { return voxel_index(point_in_map, resolution_m_); }
+  // The voxel of edge `resolution_m` holding the point (floor per axis; shared with ProbabilityGrid3d).
+  static Eigen::Vector3i voxel_index(const Eigen::Vector3d& p, double resolution_m) {
+    return {static_cast<int>(std::floor(p.x() / resolution_m)), static_cast<int>(std::floor(p.y() / resolution_m)),
+            static_cast<int>(std::floor(p.z() / resolution_m))};
+  }
   // Inline: the inserters call it for every voxel a ray crosses.
   Eigen::Vector3d voxel_center(const Eigen::Vector3i& index) const {
     return (index.cast<double>() + Eigen::Vector3d::Constant(0.5)) * resolution_m_;

@@ -57,6 +57,7 @@ struct RecordingMapper3dOptions {
   bool discrete = false;                         // one pose per sweep (LIO ablation)
   std::optional<double> duration_limit_s;        // stop this long after the first message
   bool poses_at_imu_rate = true;                 // also fill RecordingMapper3dResult::imu_rate_poses
+  bool wheel_inertial_poses = false;             // also fill RecordingMapper3dResult::wheel_inertial_poses
   std::filesystem::path map_dir;                 // empty: no map; else writes <map_dir>/map.ply
   std::optional<mapping::GlobalSlam3dOptions> loop_closure;  // nullopt (and no back_end): odometry only
   mapping::GlobalSlam3d* back_end = nullptr;     // not owned, outlives the call; set: used instead of loop_closure
@@ -70,7 +71,7 @@ RecordingMapper3dOptions default_recording_mapper_3d_options(const RobotProfile&
 struct RecordingMapper3dResult {
   mapping::Trajectory3d sweep_poses;      // T_local_base at each sweep end
   mapping::Trajectory3d imu_rate_poses;   // T_local_base at IMU sample times once the WIO is initialised
-  // T_odom_base of the wheel-inertial odometry alone at the same times (with poses_at_imu_rate), the
+  // T_odom_base of the wheel-inertial odometry alone at IMU sample times (with wheel_inertial_poses), the
   // baseline the lidar-inertial odometry corrects.
   mapping::Trajectory3d wheel_inertial_poses;
   std::size_t sweeps = 0;
